@@ -1,0 +1,68 @@
+cmake_minimum_required(VERSION 3.25)
+project(arabesque VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE RelWithDebInfo CACHE STRING "" FORCE)
+endif()
+
+option(ARABESQUE_SANITIZE "Build everything with AddressSanitizer and UBSan" OFF)
+option(ARABESQUE_FUZZ "Build the libFuzzer targets (needs clang)" OFF)
+option(ARABESQUE_BENCH "Build the Google Benchmark programs" ON)
+option(ARABESQUE_SERVER "Build the server and the arabesque program" ON)
+
+add_compile_options(-Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-conversion)
+if(ARABESQUE_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+if(ARABESQUE_FUZZ)
+  # Every library gets coverage instrumentation; the fuzz executables add -fsanitize=fuzzer.
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+find_package(nlohmann_json 3.10 REQUIRED)
+find_package(glm REQUIRED)
+find_package(TinyGLTF REQUIRED)
+find_package(GTest REQUIRED)
+if(ARABESQUE_BENCH)
+  find_package(benchmark REQUIRED)
+endif()
+
+enable_testing()
+include(GoogleTest)
+
+# arabesque_test(NAME src... LIBS lib...): one GoogleTest executable, registered with ctest.
+# Tests run with the repository root as working directory so they can read scores/ and proto/.
+function(arabesque_test name)
+  cmake_parse_arguments(T "" "" "LIBS;LABELS" ${ARGN})
+  add_executable(${name} ${T_UNPARSED_ARGUMENTS})
+  target_link_libraries(${name} PRIVATE ${T_LIBS} GTest::gtest GTest::gtest_main GTest::gmock)
+  gtest_discover_tests(${name} WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}
+                       PROPERTIES LABELS "${T_LABELS}" DISCOVERY_TIMEOUT 60)
+endfunction()
+
+# arabesque_fuzzer(NAME src... LIBS lib...): a libFuzzer target, built only with ARABESQUE_FUZZ.
+function(arabesque_fuzzer name)
+  cmake_parse_arguments(F "" "" "LIBS" ${ARGN})
+  if(ARABESQUE_FUZZ)
+    add_executable(${name} ${F_UNPARSED_ARGUMENTS})
+    target_link_libraries(${name} PRIVATE ${F_LIBS})
+    target_link_options(${name} PRIVATE -fsanitize=fuzzer)
+    add_dependencies(fuzz_targets ${name})
+  endif()
+endfunction()
+if(ARABESQUE_FUZZ)
+  add_custom_target(fuzz_targets)
+endif()
+
+add_subdirectory(engine)
+add_subdirectory(proto)
+if(ARABESQUE_SERVER)
+  add_subdirectory(server)
+endif()
+add_subdirectory(tests)

@@ -1,0 +1,8 @@
+# The engine: score -> rules -> key poses -> motion -> exports. No networking.
+# Each module is a static library named engine_<folder>; `engine` links them all.
+add_subdirectory(score)
+add_subdirectory(skeleton)
+add_subdirectory(rules)
+
+add_library(engine INTERFACE)
+target_link_libraries(engine INTERFACE engine_score engine_skeleton engine_rules)

@@ -1,0 +1,1 @@
+# proto/: see proto/README.md

@@ -1,0 +1,3 @@
+add_subdirectory(score)
+add_subdirectory(skeleton)
+add_subdirectory(rules)
