@@ -1,1 +1,5 @@
 # Google Benchmark programs; scripts/bench.sh runs them all and prints their figures.
+add_executable(bench_score_parser score_parser_bench.cpp)
+target_link_libraries(bench_score_parser PRIVATE benchmark::benchmark engine_score)
+add_executable(bench_proto proto_bench.cpp)
+target_link_libraries(bench_proto PRIVATE benchmark::benchmark proto)
