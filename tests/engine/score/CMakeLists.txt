@@ -1,0 +1,4 @@
+arabesque_test(score_lexer_test lexer_test.cpp LIBS engine_score)
+arabesque_test(score_parser_test parser_test.cpp LIBS engine_score)
+arabesque_test(score_diagnostics_test diagnostics_test.cpp LIBS engine_score)
+arabesque_test(score_vocabulary_test vocabulary_test.cpp LIBS engine_score)
