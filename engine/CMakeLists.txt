@@ -3,6 +3,10 @@
 add_subdirectory(score)
 add_subdirectory(skeleton)
 add_subdirectory(rules)
+add_subdirectory(avatar)
+add_subdirectory(motion)
+add_subdirectory(exports)
 
 add_library(engine INTERFACE)
-target_link_libraries(engine INTERFACE engine_score engine_skeleton engine_rules)
+target_link_libraries(engine INTERFACE engine_score engine_skeleton engine_rules engine_motion
+                                        engine_exports)

@@ -1,0 +1,132 @@
+#include "engine/rules/preset.hpp"
+
+namespace engine::rules {
+namespace {
+
+using score::ArmPosition;
+using score::Depth;
+using score::StavePoint;
+
+constexpr std::size_t idx(ArmPosition p) { return static_cast<std::size_t>(p); }
+
+ArmTarget rounded(double h, double w, Depth d, float palm_down = 0.0f) {
+  return {StavePoint{h, w, d}, ArmShape::rounded, palm_down};
+}
+ArmTarget straight(double h, double w, Depth d) {
+  return {StavePoint{h, w, d}, ArmShape::straight, 1.0f};
+}
+
+// Stave values were chosen on the default dancer (stave 3 = waist 1.05 m, 4 = shoulder 1.38 m,
+// 5 = head top 1.68 m; an arm's lateral reach 0.71 m) so the wrists land where The Manual
+// (Beaumont & Idzikowski) places them; they scale with any avatar because they are stave values.
+void fill_cecchetti_arms(Preset& p) {
+  auto& a = p.arms;
+  // fifth en bas: hands low, a little in front of the thighs, wrists ~18 cm apart
+  a[idx(ArmPosition::fifth_en_bas)] = {rounded(2.7, 0.13, Depth::front),
+                                       rounded(2.7, 0.13, Depth::front)};
+  // first: hands at the sides, finger-tips near the outside of the thighs
+  a[idx(ArmPosition::first)] = {rounded(2.7, 0.37, Depth::front), rounded(2.7, 0.37, Depth::front)};
+  // fifth en avant: rounded in front at the height of the lower ribs
+  a[idx(ArmPosition::fifth_en_avant)] = {rounded(3.3, 0.13, Depth::front),
+                                         rounded(3.3, 0.13, Depth::front)};
+  // fifth en haut: above and a little in front of the head, seen without raising the eyes
+  a[idx(ArmPosition::fifth_en_haut)] = {rounded(5.6, 0.13, Depth::front),
+                                        rounded(5.6, 0.13, Depth::front)};
+  // second: sloping down to the side, never past the shoulder line, hands in the line of sight
+  const ArmTarget second = rounded(3.5, 0.85, Depth::front, 0.4f);
+  a[idx(ArmPosition::second)] = {second, second};
+  const ArmTarget demi = rounded(2.9, 0.63, Depth::front, 0.3f);
+  a[idx(ArmPosition::demi_seconde)] = {demi, demi};
+  // third: the side arm in fifth en avant, the other in demi-seconde
+  a[idx(ArmPosition::third)] = {a[idx(ArmPosition::fifth_en_avant)][0], demi};
+  // fourth en avant / en haut: the side arm in fifth en avant / en haut, the other in second
+  a[idx(ArmPosition::fourth_en_avant)] = {a[idx(ArmPosition::fifth_en_avant)][0], second};
+  a[idx(ArmPosition::fourth_en_haut)] = {a[idx(ArmPosition::fifth_en_haut)][0], second};
+  // arabesques: straight arms, palms down
+  a[idx(ArmPosition::first_arabesque)] = {straight(4.4, 0.14, Depth::front),
+                                          straight(3.6, 0.93, Depth::behind)};
+  a[idx(ArmPosition::second_arabesque)] = {straight(4.25, 0.07, Depth::front),
+                                           straight(3.6, 0.63, Depth::behind)};
+  a[idx(ArmPosition::third_arabesque)] = {straight(4.55, 0.17, Depth::front),
+                                          straight(4.0, 0.21, Depth::front)};
+}
+
+Preset make_cecchetti() {
+  Preset p;
+  p.style = score::Style::cecchetti;
+  p.name = "cecchetti";
+  p.rounded_deg = 154.0f;  // the seed paper's value (§4.2)
+  p.turnout_deg = 90.0f;   // The Manual's positions of the feet: a full 90° per leg
+  // The classical hand of The Manual, Plate IV Fig. 17: fingers together and gently curved,
+  // the middle finger and thumb drawn towards each other, the index and little finger lifted.
+  p.hand.flex = {{{-10, -12, -8}, {-22, -25, -12}, {-24, -25, -12}, {-15, -18, -10}}};
+  p.hand.spread = {3, 0, -2, -6};
+  p.hand.thumb_opposition = 30;
+  p.hand.thumb_proximal = -20;
+  p.hand.thumb_distal = -20;
+  fill_cecchetti_arms(p);
+  return p;
+}
+
+Preset make_vaganova() {
+  Preset p = make_cecchetti();
+  p.style = score::Style::vaganova;
+  p.name = "vaganova";
+  // Vaganova's "Basic Principles of Classical Ballet": arms rounded with a longer, softer line
+  // and the elbow supported; first position (Cecchetti's fifth en avant) lower, at the diaphragm;
+  // second a little higher, just below the shoulder.
+  p.rounded_deg = 160.0f;
+  p.turnout_deg = 90.0f;
+  auto& a = p.arms;
+  a[idx(ArmPosition::fifth_en_avant)] = {rounded(3.2, 0.14, Depth::front),
+                                         rounded(3.2, 0.14, Depth::front)};
+  const ArmTarget second = rounded(3.7, 0.88, Depth::front, 0.4f);
+  a[idx(ArmPosition::second)] = {second, second};
+  a[idx(ArmPosition::third)] = {a[idx(ArmPosition::fifth_en_avant)][0],
+                                a[idx(ArmPosition::demi_seconde)][0]};
+  a[idx(ArmPosition::fourth_en_avant)] = {a[idx(ArmPosition::fifth_en_avant)][0], second};
+  a[idx(ArmPosition::fourth_en_haut)] = {a[idx(ArmPosition::fifth_en_haut)][0], second};
+  p.hand.flex = {{{-8, -10, -6}, {-20, -22, -10}, {-22, -22, -10}, {-12, -15, -8}}};
+  p.hand.thumb_opposition = 35;
+  return p;
+}
+
+Preset make_rad() {
+  Preset p = make_cecchetti();
+  p.style = score::Style::rad;
+  p.name = "rad";
+  // RAD: arms more curved; the syllabus asks for turnout the dancer controls rather than a
+  // forced 90°, so the default is 80°; demi-bras lies between first and second.
+  p.rounded_deg = 150.0f;
+  p.turnout_deg = 80.0f;
+  auto& a = p.arms;
+  const ArmTarget second = rounded(3.6, 0.85, Depth::front, 0.4f);
+  a[idx(ArmPosition::second)] = {second, second};
+  const ArmTarget demi = rounded(3.1, 0.70, Depth::front, 0.6f);
+  a[idx(ArmPosition::demi_seconde)] = {demi, demi};
+  a[idx(ArmPosition::third)] = {a[idx(ArmPosition::fifth_en_avant)][0], demi};
+  a[idx(ArmPosition::fourth_en_avant)] = {a[idx(ArmPosition::fifth_en_avant)][0], second};
+  a[idx(ArmPosition::fourth_en_haut)] = {a[idx(ArmPosition::fifth_en_haut)][0], second};
+  return p;
+}
+
+const Preset kCecchetti = make_cecchetti();
+const Preset kVaganova = make_vaganova();
+const Preset kRad = make_rad();
+
+}  // namespace
+
+const Preset& preset(score::Style s) {
+  switch (s) {
+    case score::Style::vaganova: return kVaganova;
+    case score::Style::rad: return kRad;
+    case score::Style::cecchetti: break;
+  }
+  return kCecchetti;
+}
+
+ArmTarget arm_target(const Preset& p, score::ArmPosition pos, score::Side side, score::Side arm) {
+  return p.arms[idx(pos)][arm == side ? 0 : 1];
+}
+
+}  // namespace engine::rules

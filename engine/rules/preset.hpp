@@ -1,0 +1,68 @@
+// Presets of the ballet rules: Cecchetti (the seed paper's method), Vaganova and RAD.
+//
+// A preset says what the score leaves to the school: the elbow angle of rounded arms, the
+// default turnout and how it is shared between hip, shin and foot, the default amounts of head,
+// body and pelvis rotations, how deep a plié goes, how high a relevé rises, the classical hand,
+// and where each named arm position puts the hands (in stave terms, so a choreologist can read
+// them). Named *words* per school are resolved by the parser (engine/score/vocabulary.hpp); here
+// every position is the Cecchetti-equivalent shape, drawn the way that school draws it.
+#pragma once
+
+#include <array>
+#include <string_view>
+
+#include "engine/score/ast.hpp"
+
+namespace engine::rules {
+
+enum class ArmShape : std::uint8_t { rounded, straight };
+
+// Where one hand goes for a named arm position.
+struct ArmTarget {
+  score::StavePoint point;  // wrist position, as an extremity sign would write it
+  ArmShape shape = ArmShape::rounded;
+  float palm_down = 0.0f;   // 0: palm faces the inside of the arm's curve; 1: palm faces down
+};
+
+// Finger flexions of the classical hand, degrees (negative curls towards the palm).
+struct HandShape {
+  // per finger (index, middle, ring, little): proximal, intermediate, distal flexion
+  std::array<std::array<float, 3>, 4> flex{};
+  std::array<float, 4> spread{};  // proximal abduction, degrees (+ towards the thumb)
+  // thumb: metacarpal opposition (towards the palm), proximal and distal flexion
+  float thumb_opposition = 0.0f, thumb_proximal = 0.0f, thumb_distal = 0.0f;
+};
+
+struct Preset {
+  score::Style style{};
+  std::string_view name;
+  float rounded_deg = 154.0f;     // elbow angle of rounded arms (score `rounded` overrides)
+  float turnout_deg = 90.0f;      // per leg, from parallel (score `turnout` overrides)
+  float hip_turnout_share = 0.75f;   // the rest: tibia and foot, below
+  float tibia_turnout_share = 0.10f;
+  float foot_turnout_share = 0.15f;
+  // default fraction of the joint range when a rotation omits its amount
+  float default_tilt = 0.4f, default_turn = 0.5f, default_bend = 0.35f;
+  float head_neck_share = 0.45f;  // the part of a head rotation the neck carries
+  float demi_plie_knee_deg = 60.0f;
+  float grand_plie_knee_deg = 115.0f;  // heels rise except in second position
+  float grand_plie_second_knee_deg = 90.0f;
+  float demi_pointe_ankle_deg = 65.0f;  // plantar flexion on demi-pointe; toes take it back
+  float wrist_curve_share = 0.5f;       // wrist continues the arm's curve by this part of it
+  float arabesque_wrist_lift_deg = 10.0f;  // the slight break of the wrist (seed §5.4 b)
+  float pointed_ankle_deg = 85.0f;      // a foot off the floor points
+  float pointed_toes_deg = 15.0f;
+  float min_hand_gap_m = 0.05f;         // fingertips apart in fifth (seed §5.3 g)
+  HandShape hand;
+  // ArmPosition -> (the side arm, the other arm) when `side` is right; mirrored for left.
+  // Symmetric positions use the same target for both.
+  std::array<std::array<ArmTarget, 2>, 12> arms{};
+};
+
+const Preset& preset(score::Style s);
+
+// The hand target of one arm for a named position. `side` is the position's side (the arm in
+// fifth, or the forward arm), `arm` the arm asked for.
+ArmTarget arm_target(const Preset& p, score::ArmPosition pos, score::Side side, score::Side arm);
+
+}  // namespace engine::rules

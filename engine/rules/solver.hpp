@@ -1,0 +1,85 @@
+// The key-pose solver: a PoseSpec in, joint-local rotations and the root out (seed paper §4).
+//
+// A Solver is built once per (skeleton, profile, settings) and is then immutable: solve() is a
+// const, allocation-free function that may run on many threads at once.
+//
+// Output contract: KeyPose::local[j] is joint j's rotation relative to the bind pose (see
+// skeleton.hpp), KeyPose::root the hips' world position in metres. Every rule that had to change
+// what the score asked (a clamped joint, an unreachable point, a lifted foot, legs that would
+// pass through each other, hands too close) adds a Warning tied to the statement's line.
+#pragma once
+
+#include <array>
+#include <vector>
+
+#include <glm/gtc/quaternion.hpp>
+#include <glm/vec3.hpp>
+
+#include "engine/rules/pose_spec.hpp"
+#include "engine/rules/preset.hpp"
+#include "engine/rules/warning.hpp"
+#include "engine/skeleton/limits.hpp"
+#include "engine/skeleton/skeleton.hpp"
+
+namespace engine::rules {
+
+struct KeyPose {
+  std::array<glm::quat, skeleton::kJointCount> local{};
+  glm::vec3 root{0.0f};
+  Warnings warnings;
+};
+
+// World transforms of a solved pose, for checks, tests and the pose JSON.
+struct WorldPose {
+  std::array<glm::quat, skeleton::kJointCount> rot{};
+  std::array<glm::vec3, skeleton::kJointCount> pos{};
+};
+WorldPose world_pose(const skeleton::Skeleton& s, const KeyPose& k);
+
+// Capsule radii used for the legs' intersection check (metres), from the default avatar's mesh.
+struct LegRadii {
+  float thigh_top = 0.070f, knee = 0.042f, calf = 0.045f, ankle = 0.028f;
+};
+
+class Solver {
+ public:
+  Solver(const skeleton::Skeleton& s, skeleton::Profile profile, const Settings& settings);
+
+  void solve(const PoseSpec& spec, KeyPose& out) const;
+
+  const skeleton::Skeleton& skeleton() const { return skel_; }
+  const skeleton::Measures& measures() const { return m_; }
+  const skeleton::Limits& limits() const { return limits_; }
+  const Preset& preset() const { return preset_; }
+  const Settings& settings() const { return settings_; }
+  float rounded_chord() const { return rounded_chord_; }
+
+  // An unreachable point is an error (not only a warning) when it misses by more than this
+  // fraction of the limb's reach: the score then asks for a position no dancer can take.
+  static constexpr float kUnreachableErrorFraction = 0.10f;
+  bool is_error(const Warning& w) const;
+
+ private:
+  skeleton::Skeleton skel_;
+  skeleton::Measures m_;
+  skeleton::Limits limits_;
+  const Preset& preset_;
+  Settings settings_;
+  std::array<glm::vec3, skeleton::kJointCount> rest_{};
+  float rounded_chord_ = 0.0f;  // shoulder-to-wrist distance of a rounded arm
+  LegRadii radii_;
+};
+
+}  // namespace engine::rules
+
+namespace engine::rules {
+
+struct KeyPoseAt {
+  const score::Frame* frame = nullptr;  // into the Score (bar, count, source position)
+  KeyPose pose;
+};
+
+// Every dancer's key poses, result[i] for header.dancers[i], in time order.
+std::vector<std::vector<KeyPoseAt>> solve_key_poses(const score::Score& s, const Solver& solver);
+
+}  // namespace engine::rules

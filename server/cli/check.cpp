@@ -1,0 +1,43 @@
+#include <iostream>
+
+#include "server/cli/args.hpp"
+#include "server/cli/commands.hpp"
+#include "server/cli/load.hpp"
+
+namespace server::cli {
+
+namespace {
+constexpr const char* kUsage =
+    "usage: arabesque check FILE...\n"
+    "\n"
+    "Validates BMN text scores. Every error is printed on stderr as\n"
+    "file:line:col: error: message; the rules' corrections as warnings.\n"
+    "Exit status: 0 all valid, 1 errors, 2 usage.\n";
+}
+
+int check(int argc, char** argv) {
+  const Args a = parse(argc, argv, 2, {}, {"--quiet"});
+  if (a.help) {
+    std::cout << kUsage;
+    return 0;
+  }
+  if (!a.error.empty() || a.positional.empty()) {
+    std::cerr << "arabesque check: " << (a.error.empty() ? "no score given" : a.error) << "\n"
+              << kUsage;
+    return 2;
+  }
+  const bool quiet = a.options.count("--quiet") > 0;
+  bool any_error = false;
+  for (const std::string& path : a.positional) {
+    Loaded l = load_score(path);
+    std::vector<std::string> warnings;
+    if (l.score) warnings = rule_diagnostics(*l.score, l.errors);
+    for (const auto& e : l.errors) std::cerr << e.format() << "\n";
+    if (!quiet)
+      for (const auto& w : warnings) std::cerr << w << "\n";
+    any_error |= !l.errors.empty();
+  }
+  return any_error ? 1 : 0;
+}
+
+}  // namespace server::cli

@@ -1,0 +1,37 @@
+// arabesque: one program for the command line and the rehearsal service (interfaces.md).
+#include <cstring>
+#include <iostream>
+
+#include "server/cli/commands.hpp"
+
+namespace {
+constexpr const char* kUsage =
+    "usage: arabesque COMMAND [ARGS]\n"
+    "\n"
+    "  check FILE...        validate BMN text scores\n"
+    "  pose FILE [...]      print the dancers' poses as JSON\n"
+    "  export FILE ...      write the animated dancer as glTF binary or BVH (not built yet)\n"
+    "  serve [...]          run the rehearsal service (not built yet)\n"
+    "\n"
+    "`arabesque COMMAND --help` describes each command.\n";
+}
+
+int main(int argc, char** argv) {
+  if (argc < 2) {
+    std::cerr << kUsage;
+    return 2;
+  }
+  const char* cmd = argv[1];
+  if (!std::strcmp(cmd, "--help") || !std::strcmp(cmd, "-h") || !std::strcmp(cmd, "help")) {
+    std::cout << kUsage;
+    return 0;
+  }
+  if (!std::strcmp(cmd, "check")) return server::cli::check(argc, argv);
+  if (!std::strcmp(cmd, "pose")) return server::cli::pose(argc, argv);
+  if (!std::strcmp(cmd, "export") || !std::strcmp(cmd, "serve")) {
+    std::cerr << "arabesque " << cmd << ": not built yet in this version\n";
+    return 2;
+  }
+  std::cerr << "arabesque: unknown command \"" << cmd << "\"\n" << kUsage;
+  return 2;
+}
