@@ -79,6 +79,8 @@ struct Work {
   std::array<bool, kJointCount> world_locked{};  // keep the world rotation (feet on the floor)
   glm::quat pelvis_extra{1, 0, 0, 0};  // compensation for a raised leg behind (arabesque)
   score::SourcePos compensation_pos;   // the raised leg that caused it
+  std::array<std::array<glm::vec3, 3>, 2> leg{};  // [right, left][hip, knee, ankle] as solved
+  std::array<bool, kJointCount> trusted{};  // built inside its range: no clamp needed
   glm::quat F{1, 0, 0, 0};  // facing
   glm::vec3 origin{0.0f};   // the dancer's place on the floor
   glm::vec3 root{0.0f};
@@ -115,6 +117,33 @@ Solver::Solver(const skeleton::Skeleton& s, skeleton::Profile profile, const Set
   const float a = m_.left_arm.upper, b = m_.left_arm.lower;
   const float interior = std::clamp(settings_.rounded_deg, 120.0f, 180.0f) * kDeg;
   rounded_chord_ = std::sqrt(std::max(0.0f, a * a + b * b - 2 * a * b * std::cos(interior)));
+  hand_.fill(glm::quat(1, 0, 0, 0));
+  // the classical hand of the preset, as local finger rotations (constant per solver)
+  const HandShape& hs = preset_.hand;
+  for (bool left : {true, false}) {
+    const J base = left ? J::leftIndexProximal : J::rightIndexProximal;
+    for (int f = 0; f < 4; ++f) {
+      for (int k = 0; k < 3; ++k) {
+        const J j = static_cast<J>(I(base) + static_cast<std::size_t>(f * 3 + k));
+        skeleton::SwingTwist st;
+        st.swing_a = hs.flex[static_cast<std::size_t>(f)][static_cast<std::size_t>(k)];
+        if (k == 0) st.swing_b = hs.spread[static_cast<std::size_t>(f)];
+        hand_[I(j)] = skeleton::clamp(limits_[j], skeleton::compose(limits_[j], st)).q;
+      }
+    }
+    const J tm = left ? J::leftThumbMetacarpal : J::rightThumbMetacarpal;
+    const J tp = left ? J::leftThumbProximal : J::rightThumbProximal;
+    const J td = left ? J::leftThumbDistal : J::rightThumbDistal;
+    skeleton::SwingTwist st;
+    st.swing_b = -hs.thumb_opposition;  // towards the palm
+    hand_[I(tm)] = skeleton::clamp(limits_[tm], skeleton::compose(limits_[tm], st)).q;
+    st = {};
+    st.swing_a = hs.thumb_proximal;
+    hand_[I(tp)] = skeleton::clamp(limits_[tp], skeleton::compose(limits_[tp], st)).q;
+    st = {};
+    st.swing_a = hs.thumb_distal;
+    hand_[I(td)] = skeleton::clamp(limits_[td], skeleton::compose(limits_[td], st)).q;
+  }
 }
 
 bool Solver::is_error(const Warning& w) const {
@@ -302,6 +331,13 @@ FootGeo foot_geo(const skeleton::Skeleton& sk, Side s) {
 
 glm::quat yaw(float deg) { return axis_angle(kUp, deg); }
 
+// The yaw taking +Z to the horizontal unit direction `dir` (the rotation of a flat foot).
+glm::quat yaw_to(const glm::vec3& dir) {
+  const float dz = dir.z, dx = dir.x;
+  if (dz < -0.9999f) return glm::quat(0, 0, 1, 0);
+  return glm::normalize(glm::quat(1.0f + dz, 0.0f, dx, 0.0f));
+}
+
 // Plantar flexion (about the foot's lateral axis) of the foot whose direction is `dir`.
 glm::quat pitch(const glm::vec3& dir, float deg) {
   // cross(up, dir) points to the foot's left; a positive turn about it lowers the toes
@@ -333,7 +369,7 @@ void named_feet(const Ctx& c, const FeetState& f, std::array<FootPlan, 2>& plans
   // heel point and ball point of each foot from its ankle, in the rotated foot
   std::array<glm::vec3, 2> heel_from_ankle{}, ball_from_ankle{};
   for (int k = 0; k < 2; ++k) {
-    const glm::quat r = frame_rotation(kFront, kUp, dir[k], kUp);
+    const glm::quat r = yaw_to(dir[k]);
     heel_from_ankle[k] = horiz(r * geo[k].heel);
     ball_from_ankle[k] = horiz(r * geo[k].ball);
   }
@@ -393,7 +429,7 @@ void named_feet(const Ctx& c, const FeetState& f, std::array<FootPlan, 2>& plans
 // Ankle position of a supporting foot for its contact, from its anchor.
 glm::vec3 support_ankle(const Ctx& c, Side s, const FootPlan& p, float* ankle_pitch_deg) {
   const FootGeo g = foot_geo(c.sk, s);
-  const glm::quat r = frame_rotation(kFront, kUp, p.dir, kUp);
+  const glm::quat r = yaw_to(p.dir);
   float deg = 0.0f;
   glm::vec3 ankle;
   switch (p.contact) {
@@ -465,7 +501,7 @@ void plan_feet(Ctx& c, std::array<FootPlan, 2>& plans) {
     if (e.point.depth == Depth::behind) z = -c.m.foot.length();
     const glm::vec3 dir_local = yaw(sx * c.turnout) * kFront;
     const FootGeo g = foot_geo(c.sk, s);
-    const glm::quat r = frame_rotation(kFront, kUp, dir_local, kUp);
+    const glm::quat r = yaw_to(dir_local);
     // the ankle sits at the notated place; the ball is where the foot meets the floor
     const glm::vec3 ankle_local(sx * static_cast<float>(e.point.width) * lateral, 0.0f, z);
     p.dir = c.w.F * dir_local;
@@ -489,7 +525,7 @@ void plan_feet(Ctx& c, std::array<FootPlan, 2>& plans) {
     if (p.contact == FootContact::pointe) {
       // the toe tips take the ball's place on the floor
       const FootGeo g = foot_geo(c.sk, sides[k]);
-      const glm::quat r = frame_rotation(kFront, kUp, p.dir, kUp);
+      const glm::quat r = yaw_to(p.dir);
       const glm::vec3 d = r * (g.tip - g.ball);
       p.anchor += glm::vec3(d.x, 0, d.z);
       p.anchor.y = 0.0f;
@@ -578,7 +614,7 @@ void place_root(Ctx& c, std::array<FootPlan, 2>& plans) {
     return true;
   };
   float lo = straight - 0.6f, hi = straight;  // hi is feasible (straight legs)
-  for (int it = 0; it < 24; ++it) {
+  for (int it = 0; it < 16; ++it) {  // 0.6 m / 2^16: 9 µm
     const float mid = 0.5f * (lo + hi);
     if (feasible(mid)) hi = mid; else lo = mid;
   }
@@ -705,6 +741,7 @@ void solve_leg(Ctx& c, Side s, FootPlan& p, float airborne_lift) {
       c.warn.add({WarningCode::support_unreachable, p.pos, lj.foot, sf, lm.reach()});
   }
 
+  w.leg[s == Side::right ? 0 : 1] = {hip, knee, ankle};
   // thigh and shin rotations: the rest patella looks forward (+Z)
   const glm::vec3 thigh = knee - hip, shin = ankle - knee;
   const glm::vec3 knee_front_thigh = perpendicular(patella, glm::normalize(thigh), patella);
@@ -719,7 +756,7 @@ void solve_leg(Ctx& c, Side s, FootPlan& p, float airborne_lift) {
   if (p.support && airborne_lift <= 0.0f) {
     float deg = 0.0f;
     support_ankle(c, s, p, &deg);
-    const glm::quat flat = frame_rotation(kFront, kUp, p.dir, kUp);
+    const glm::quat flat = yaw_to(p.dir);
     const glm::quat pitched = pitch(p.dir, deg) * flat;
     w.want[I(lj.foot)] = pitched;
     w.has_want[I(lj.foot)] = true;
@@ -758,33 +795,31 @@ void solve_leg(Ctx& c, Side s, FootPlan& p, float airborne_lift) {
 
 // The classical hand (preset), as local finger rotations.
 void pose_hand(Ctx& c, Side s) {
-  const Preset& pr = c.S.preset();
-  const auto& lim = c.S.limits();
+  const auto& hand = c.S.hand_pose();
   const bool left = s == Side::left;
-  const J base = left ? J::leftIndexProximal : J::rightIndexProximal;
-  for (int f = 0; f < 4; ++f) {
-    for (int k = 0; k < 3; ++k) {
-      const J j = static_cast<J>(I(base) + static_cast<std::size_t>(f * 3 + k));
-      skeleton::SwingTwist st;
-      st.swing_a = pr.hand.flex[f][k];
-      if (k == 0) st.swing_b = pr.hand.spread[f];
-      c.w.local[I(j)] = skeleton::compose(lim[j], st);
-      c.w.has_local[I(j)] = true;
-    }
+  const std::size_t first = I(left ? J::leftThumbMetacarpal : J::rightThumbMetacarpal);
+  for (std::size_t i = first; i < first + 15; ++i) {
+    c.w.local[i] = hand[i];
+    c.w.has_local[i] = true;
+    c.w.trusted[i] = true;
   }
-  const J tm = left ? J::leftThumbMetacarpal : J::rightThumbMetacarpal;
-  const J tp = left ? J::leftThumbProximal : J::rightThumbProximal;
-  const J td = left ? J::leftThumbDistal : J::rightThumbDistal;
-  skeleton::SwingTwist a;
-  a.swing_b = -pr.hand.thumb_opposition;  // towards the palm
-  c.w.local[I(tm)] = skeleton::compose(lim[tm], a);
-  skeleton::SwingTwist b;
-  b.swing_a = pr.hand.thumb_proximal;
-  c.w.local[I(tp)] = skeleton::compose(lim[tp], b);
-  skeleton::SwingTwist d;
-  d.swing_a = pr.hand.thumb_distal;
-  c.w.local[I(td)] = skeleton::compose(lim[td], d);
-  c.w.has_local[I(tm)] = c.w.has_local[I(tp)] = c.w.has_local[I(td)] = true;
+}
+
+// The middle finger's tip for a wrist at `wrist` with the hand's wanted rotation.
+glm::vec3 middle_tip(const Ctx& c, Side s, const glm::vec3& wrist) {
+  const bool left = s == Side::left;
+  const J h = left ? J::leftHand : J::rightHand;
+  const J p = left ? J::leftMiddleProximal : J::rightMiddleProximal;
+  const J m = left ? J::leftMiddleIntermediate : J::rightMiddleIntermediate;
+  const J d = left ? J::leftMiddleDistal : J::rightMiddleDistal;
+  glm::quat r = c.w.want[I(h)];
+  glm::vec3 pos = wrist + r * c.sk.offset[I(p)];
+  r = r * c.w.local[I(p)];
+  pos += r * c.sk.offset[I(m)];
+  r = r * c.w.local[I(m)];
+  pos += r * c.sk.offset[I(d)];
+  r = r * c.w.local[I(d)];
+  return pos + r * c.sk.tip[I(d)];
 }
 
 // Arms: Eq. 1-6 and §4.4. `widen` pushes a crossed/close hand outwards (metres, hands check).
@@ -948,6 +983,11 @@ void resolve_locals(Ctx& c, KeyPose& out, bool warn) {
       local = glm::normalize(glm::conjugate(ref) * c.w.want[i]);
     }
     if (!c.sk.present[i]) local = kIdentity;
+    if (c.w.trusted[i]) {
+      out.local[i] = local;
+      world[i] = pw * local;
+      continue;
+    }
     const skeleton::ClampResult r = skeleton::clamp(L.joint[i], local);
     if (r.clamped && r.excess_deg > 0.5f && warn)
       c.warn.add({WarningCode::joint_limit, pos_for(c.spec, j, c.w.compensation_pos), j,
@@ -988,11 +1028,10 @@ float lowest_point(const skeleton::Skeleton& sk, const WorldPose& wp, J* which) 
   return lo;
 }
 
-float leg_overlap(const WorldPose& wp, const LegRadii& r, float compression) {
-  const glm::vec3 segL[3] = {wp.pos[I(J::leftUpperLeg)], wp.pos[I(J::leftLowerLeg)],
-                             wp.pos[I(J::leftFoot)]};
-  const glm::vec3 segR[3] = {wp.pos[I(J::rightUpperLeg)], wp.pos[I(J::rightLowerLeg)],
-                             wp.pos[I(J::rightFoot)]};
+float leg_overlap(const std::array<std::array<glm::vec3, 3>, 2>& leg, const LegRadii& r,
+                  float compression) {
+  const auto& segR = leg[0];  // right: hip, knee, ankle
+  const auto& segL = leg[1];
   auto radius = [&](int seg, float t) {
     return seg == 0 ? r.thigh_top + (r.knee - r.thigh_top) * t
                     : (t < 0.3f ? r.knee + (r.calf - r.knee) * (t / 0.3f)
@@ -1049,7 +1088,7 @@ void Solver::solve(const PoseSpec& spec, KeyPose& out) const {
     const FootGeo g = foot_geo(skel_, s);
     const glm::vec3 hip = torso_pos(c, skeleton::leg(s).upper);
     plans[k].anchor = glm::vec3(hip.x, rest_[I(skeleton::leg(s).toes)].y, hip.z) +
-                      frame_rotation(kFront, kUp, plans[k].dir, kUp) * glm::vec3(g.ball.x, 0, g.ball.z);
+                      yaw_to(plans[k].dir) * glm::vec3(g.ball.x, 0, g.ball.z);
   }
   place_root(c, plans);
 
@@ -1057,52 +1096,27 @@ void Solver::solve(const PoseSpec& spec, KeyPose& out) const {
   const std::array<Side, 2> sides{Side::right, Side::left};
   for (int k = 0; k < 2; ++k) solve_leg(c, sides[k], plans[k], airborne ? 1.0f : 0.0f);
 
-  for (int k = 0; k < 2; ++k) solve_arm(c, sides[k], 0.0f, nullptr);
-  resolve_locals(c, out, false);
-  out.root = w.root;
-
-  // hands far enough apart (seed §5.3 g): fingertips at least min_hand_gap_m apart
-  {
-    WorldPose wp = world_pose(skel_, out);
-    const glm::vec3 tl = wp.pos[I(J::leftMiddleDistal)] + wp.rot[I(J::leftMiddleDistal)] * skel_.tip[I(J::leftMiddleDistal)];
-    const glm::vec3 tr = wp.pos[I(J::rightMiddleDistal)] + wp.rot[I(J::rightMiddleDistal)] * skel_.tip[I(J::rightMiddleDistal)];
-    const float gap = glm::length(tl - tr);
-    const bool crossed = spec.ext[0].point.width < 0 || spec.ext[1].point.width < 0;
-    if (gap < preset_.min_hand_gap_m && !crossed && !spec.ext[0].bend && !spec.ext[1].bend) {
-      const float widen = 0.5f * (preset_.min_hand_gap_m - gap) + 0.004f;
-      out.warnings.add({WarningCode::hands_too_close, spec.ext[0].pos, J::rightHand, gap,
-                        preset_.min_hand_gap_m});
-      for (int k = 0; k < 2; ++k) solve_arm(c, sides[k], widen, nullptr);
-      resolve_locals(c, out, false);
-    }
-  }
-
   // legs that would pass through each other (seed §5.3 d): move the feet apart along the
   // front-back line until the capsules only touch (soft tissue compresses 1 cm)
   if (plans[0].support && plans[1].support && !airborne) {
     constexpr float kCompression = 0.010f;
-    WorldPose wp = world_pose(skel_, out);
-    float overlap = leg_overlap(wp, radii_, kCompression);
+    float overlap = leg_overlap(w.leg, radii_, kCompression);
     float moved = 0.0f;
     for (int iter = 0; iter < 3 && overlap > 1e-3f; ++iter) {
       // the gap between the legs grows linearly from the hips to the feet
-      const float hip_y = wp.pos[I(J::leftUpperLeg)].y;
-      const float knee_y = 0.5f * (wp.pos[I(J::leftLowerLeg)].y + wp.pos[I(J::rightLowerLeg)].y);
-      const float ankle_y = 0.5f * (wp.pos[I(J::leftFoot)].y + wp.pos[I(J::rightFoot)].y);
+      const float hip_y = w.leg[1][0].y;
+      const float knee_y = 0.5f * (w.leg[0][1].y + w.leg[1][1].y);
+      const float ankle_y = 0.5f * (w.leg[0][2].y + w.leg[1][2].y);
       const float gain = (hip_y - ankle_y) / std::max(0.05f, hip_y - knee_y);
-      const float step = overlap * gain * 0.5f + 1e-3f;
-      const int front = plans[0].anchor.z - w.origin.z >= plans[1].anchor.z - w.origin.z ? 0 : 1;
+      const float step = 0.5f * (overlap * gain) + 0.5e-3f;  // each foot moves half
       const glm::vec3 fwd = w.F * kFront;
+      const int front = glm::dot(plans[0].anchor - plans[1].anchor, fwd) >= 0.0f ? 0 : 1;
       plans[front].anchor += fwd * step;
       plans[1 - front].anchor -= fwd * step;
       moved += 2.0f * step;
       place_root(c, plans);
       for (int k = 0; k < 2; ++k) solve_leg(c, sides[k], plans[k], 0.0f);
-      for (int k = 0; k < 2; ++k) solve_arm(c, sides[k], 0.0f, nullptr);
-      resolve_locals(c, out, false);
-      out.root = w.root;
-      wp = world_pose(skel_, out);
-      overlap = leg_overlap(wp, radii_, kCompression);
+      overlap = leg_overlap(w.leg, radii_, kCompression);
     }
     if (moved > 0.0f)
       out.warnings.add({WarningCode::legs_intersect,
@@ -1110,7 +1124,23 @@ void Solver::solve(const PoseSpec& spec, KeyPose& out) const {
                         overlap});
   }
 
-  // final locals with the limit warnings
+  std::array<glm::vec3, 2> wrist{};
+  for (int k = 0; k < 2; ++k) solve_arm(c, sides[k], 0.0f, &wrist[static_cast<std::size_t>(k)]);
+
+  // hands far enough apart (seed §5.3 g): fingertips at least min_hand_gap_m apart
+  {
+    const float gap = glm::length(middle_tip(c, Side::left, wrist[1]) -
+                                  middle_tip(c, Side::right, wrist[0]));
+    const bool crossed = spec.ext[0].point.width < 0 || spec.ext[1].point.width < 0;
+    if (gap < preset_.min_hand_gap_m && !crossed && !spec.ext[0].bend && !spec.ext[1].bend) {
+      const float widen = 0.5f * (preset_.min_hand_gap_m - gap) + 0.004f;
+      out.warnings.add({WarningCode::hands_too_close, spec.ext[0].pos, J::rightHand, gap,
+                        preset_.min_hand_gap_m});
+      for (int k = 0; k < 2; ++k) solve_arm(c, sides[k], widen, nullptr);
+    }
+  }
+
+  // the locals, clamped into the joints' ranges, with the limit warnings
   resolve_locals(c, out, true);
   out.root = w.root;
 

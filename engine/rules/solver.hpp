@@ -53,6 +53,8 @@ class Solver {
   const Preset& preset() const { return preset_; }
   const Settings& settings() const { return settings_; }
   float rounded_chord() const { return rounded_chord_; }
+  // The preset's classical hand as local rotations of the finger joints (identity elsewhere).
+  const std::array<glm::quat, skeleton::kJointCount>& hand_pose() const { return hand_; }
 
   // An unreachable point is an error (not only a warning) when it misses by more than this
   // fraction of the limb's reach: the score then asks for a position no dancer can take.
@@ -68,6 +70,7 @@ class Solver {
   std::array<glm::vec3, skeleton::kJointCount> rest_{};
   float rounded_chord_ = 0.0f;  // shoulder-to-wrist distance of a rounded arm
   LegRadii radii_;
+  std::array<glm::quat, skeleton::kJointCount> hand_{};
 };
 
 }  // namespace engine::rules
