@@ -85,12 +85,20 @@ PoseSpec apply_frame(const PoseSpec& previous, const score::Frame& f, const Pres
   spec.via = {};
   spec.frame_pos = f.pos;
 
+  // a bend written in this frame survives an extremity sign of its limb later in the frame
+  std::array<bool, 4> bent_here{};
   for (const score::Statement& st : f.statements) {
     std::visit(
         overloaded{
             [&](const score::ExtremitySign& e) {
               ExtremityState& s = spec.ext[ext_index(e.which)];
+              const auto keep_bend = s.bend;
+              const auto keep_bend_pos = s.bend_pos;
               s = ExtremityState{};
+              if (bent_here[ext_index(e.which)]) {
+                s.bend = keep_bend;
+                s.bend_pos = keep_bend_pos;
+              }
               s.point = e.point;
               s.support = e.support;
               s.foot_contact = e.foot_contact;
@@ -110,6 +118,7 @@ PoseSpec apply_frame(const PoseSpec& previous, const score::Frame& f, const Pres
               ExtremityState& s = spec.ext[ext_index(e)];
               s.bend = b.point;
               s.bend_pos = b.pos;
+              bent_here[ext_index(e)] = true;
             },
             [&](const score::CentreSign& c) {
               CentreState& cs = c.part == score::CentrePart::head   ? spec.head

@@ -1,1 +1,4 @@
 arabesque_test(rules_solver_test solver_test.cpp LIBS engine_rules)
+arabesque_test(rules_pose_spec_test pose_spec_test.cpp LIBS engine_rules)
+arabesque_test(rules_preset_test preset_test.cpp LIBS engine_rules)
+arabesque_test(rules_warning_test warning_test.cpp LIBS engine_rules)
