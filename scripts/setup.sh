@@ -8,10 +8,15 @@ cd "$(dirname "$0")/.."
 APT_PACKAGES=(
   cmake ninja-build g++ clang libclang-rt-14-dev   # build; clang for libFuzzer
   libboost1.81-dev                                  # Boost.Beast / Asio (server)
-  nlohmann-json3-dev libglm-dev libtinygltf-dev libstb-dev libsqlite3-dev
+  nlohmann-json3-dev libglm-dev libtinygltf-dev libsqlite3-dev
   libgtest-dev libgmock-dev libbenchmark-dev        # tests and benchmarks
-  nodejs npm                                        # JavaScript decoder tests, glTF validator, viewer tests
 )
+# Node.js and npm (JavaScript decoder tests, glTF validator, viewer tests): any install that
+# provides both commands will do (a machine may carry a Node.js build that bundles npm, which
+# Debian's separate npm package would conflict with).
+if ! command -v node >/dev/null 2>&1 || ! command -v npm >/dev/null 2>&1; then
+  APT_PACKAGES+=(nodejs npm)
+fi
 
 missing=()
 for p in "${APT_PACKAGES[@]}"; do
