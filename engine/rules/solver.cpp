@@ -739,6 +739,32 @@ void solve_leg(Ctx& c, Side s, FootPlan& p, float airborne_lift) {
     const float sf = two_bone(hip, ankle, lm.upper, lm.lower, patella, knee);
     if (sf > 2e-3f && p.support)
       c.warn.add({WarningCode::support_unreachable, p.pos, lj.foot, sf, lm.reach()});
+    if (p.support) {
+      // a bent supporting leg whose hip would have to turn out past its range: the knee comes
+      // in by the excess (the knee no longer quite over the toes), rather than the hip breaking
+      const auto& lim = c.S.limits()[lj.upper];
+      auto twist_excess = [&](const glm::vec3& kn, const glm::vec3& pat) {
+        const glm::vec3 th = kn - hip;
+        const glm::quat q = frame_rotation(c.sk.offset[I(lj.lower)], kFront, th,
+                                           perpendicular(pat, glm::normalize(th), pat));
+        const float t = skeleton::decompose(lim, glm::conjugate(w.hips) * q).twist;
+        return t < lim.twist.min ? t - lim.twist.min : (t > lim.twist.max ? t - lim.twist.max : 0.0f);
+      };
+      const float ex = twist_excess(knee, patella);
+      if (std::abs(ex) > 0.5f) {
+        for (float sign : {1.0f, -1.0f}) {
+          const glm::vec3 pat2 = axis_angle(leg_dir, sign * std::abs(ex)) * patella;
+          glm::vec3 knee2;
+          glm::vec3 ankle2 = ankle;
+          two_bone(hip, ankle2, lm.upper, lm.lower, pat2, knee2);
+          if (std::abs(twist_excess(knee2, pat2)) < std::abs(ex) * 0.5f) {
+            patella = pat2;
+            knee = knee2;
+            break;
+          }
+        }
+      }
+    }
   }
 
   w.leg[s == Side::right ? 0 : 1] = {hip, knee, ankle};
