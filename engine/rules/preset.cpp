@@ -21,17 +21,19 @@ ArmTarget straight(double h, double w, Depth d) {
 // (Beaumont & Idzikowski) places them; they scale with any avatar because they are stave values.
 void fill_cecchetti_arms(Preset& p) {
   auto& a = p.arms;
-  // fifth en bas: hands low, a little in front of the thighs, wrists ~18 cm apart
-  a[idx(ArmPosition::fifth_en_bas)] = {rounded(2.7, 0.13, Depth::front),
-                                       rounded(2.7, 0.13, Depth::front)};
+  // fifth en bas: hands low, a little in front of the thighs; the wrists at shoulder width so
+  // the curved hands end a few centimetres apart (seed §5.3 g: the paper's were too close)
+  a[idx(ArmPosition::fifth_en_bas)] = {rounded(2.7, 0.23, Depth::front),
+                                       rounded(2.7, 0.23, Depth::front)};
   // first: hands at the sides, finger-tips near the outside of the thighs
-  a[idx(ArmPosition::first)] = {rounded(2.7, 0.37, Depth::front), rounded(2.7, 0.37, Depth::front)};
+  a[idx(ArmPosition::first)] = {rounded(2.68, 0.38, Depth::front),
+                                rounded(2.68, 0.38, Depth::front)};
   // fifth en avant: rounded in front at the height of the lower ribs
-  a[idx(ArmPosition::fifth_en_avant)] = {rounded(3.3, 0.13, Depth::front),
-                                         rounded(3.3, 0.13, Depth::front)};
+  a[idx(ArmPosition::fifth_en_avant)] = {rounded(3.3, 0.24, Depth::front),
+                                         rounded(3.3, 0.24, Depth::front)};
   // fifth en haut: above and a little in front of the head, seen without raising the eyes
-  a[idx(ArmPosition::fifth_en_haut)] = {rounded(5.6, 0.13, Depth::front),
-                                        rounded(5.6, 0.13, Depth::front)};
+  a[idx(ArmPosition::fifth_en_haut)] = {rounded(5.6, 0.23, Depth::front),
+                                        rounded(5.6, 0.23, Depth::front)};
   // second: sloping down to the side, never past the shoulder line, hands in the line of sight
   const ArmTarget second = rounded(3.5, 0.85, Depth::front, 0.4f);
   a[idx(ArmPosition::second)] = {second, second};
@@ -46,7 +48,7 @@ void fill_cecchetti_arms(Preset& p) {
   a[idx(ArmPosition::first_arabesque)] = {straight(4.4, 0.14, Depth::front),
                                           straight(3.6, 0.93, Depth::behind)};
   a[idx(ArmPosition::second_arabesque)] = {straight(4.25, 0.07, Depth::front),
-                                           straight(3.6, 0.63, Depth::behind)};
+                                           straight(3.6, 0.70, Depth::behind)};
   a[idx(ArmPosition::third_arabesque)] = {straight(4.55, 0.17, Depth::front),
                                           straight(4.0, 0.21, Depth::front)};
 }
@@ -78,8 +80,8 @@ Preset make_vaganova() {
   p.rounded_deg = 160.0f;
   p.turnout_deg = 90.0f;
   auto& a = p.arms;
-  a[idx(ArmPosition::fifth_en_avant)] = {rounded(3.2, 0.14, Depth::front),
-                                         rounded(3.2, 0.14, Depth::front)};
+  a[idx(ArmPosition::fifth_en_avant)] = {rounded(3.2, 0.24, Depth::front),
+                                         rounded(3.2, 0.24, Depth::front)};
   const ArmTarget second = rounded(3.7, 0.88, Depth::front, 0.4f);
   a[idx(ArmPosition::second)] = {second, second};
   a[idx(ArmPosition::third)] = {a[idx(ArmPosition::fifth_en_avant)][0],

@@ -44,13 +44,14 @@ struct Preset {
   // default fraction of the joint range when a rotation omits its amount
   float default_tilt = 0.4f, default_turn = 0.5f, default_bend = 0.35f;
   float head_neck_share = 0.45f;  // the part of a head rotation the neck carries
-  float demi_plie_knee_deg = 60.0f;
-  float grand_plie_knee_deg = 115.0f;  // heels rise except in second position
+  float demi_plie_knee_deg = 60.0f;     // at most; less where the heels would leave the floor
+  float grand_plie_knee_deg = 125.0f;  // heels rise (half way) except in second position
   float grand_plie_second_knee_deg = 90.0f;
   float demi_pointe_ankle_deg = 65.0f;  // plantar flexion on demi-pointe; toes take it back
   float wrist_curve_share = 0.5f;       // wrist continues the arm's curve by this part of it
   float arabesque_wrist_lift_deg = 10.0f;  // the slight break of the wrist (seed §5.4 b)
-  float pointed_ankle_deg = 85.0f;      // a foot off the floor points
+  float pointed_ankle_deg = 70.0f;      // a pointed foot: 70 = in line with the shin (the solver
+                                        // measures the line on the avatar's foot); more arches it
   float pointed_toes_deg = 15.0f;
   float min_hand_gap_m = 0.05f;         // fingertips apart in fifth (seed §5.3 g)
   HandShape hand;

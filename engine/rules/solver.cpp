@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 #include <initializer_list>
+#include <cstdio>
+#include <cstdlib>
 
 #include "engine/rules/math.hpp"
 
@@ -96,6 +98,7 @@ struct FootPlan {
                            // touch: the toe tips; raised: unused. World space.
   glm::vec3 dir{0, 0, 1};  // the foot's direction on the floor (world, horizontal)
   glm::vec3 ankle{0.0f};   // the ankle target (world)
+  float pitch_deg = -1.0f; // demi-pointe's ankle pitch when not the preset's (half-raised heels)
   score::SourcePos pos;
 };
 
@@ -117,6 +120,12 @@ Solver::Solver(const skeleton::Skeleton& s, skeleton::Profile profile, const Set
   const float a = m_.left_arm.upper, b = m_.left_arm.lower;
   const float interior = std::clamp(settings_.rounded_deg, 120.0f, 180.0f) * kDeg;
   rounded_chord_ = std::sqrt(std::max(0.0f, a * a + b * b - 2 * a * b * std::cos(interior)));
+  // a pointed foot continues the shin: the ankle-to-ball line turned down to vertical
+  {
+    const glm::vec3 ball = s.offset[I(J::leftToes)];
+    pointed_ankle_deg_ = 90.0f - std::atan2(-ball.y, std::hypot(ball.x, ball.z)) / kDeg +
+                         (preset_.pointed_ankle_deg - 70.0f);
+  }
   hand_.fill(glm::quat(1, 0, 0, 0));
   // the classical hand of the preset, as local finger rotations (constant per solver)
   const HandShape& hs = preset_.hand;
@@ -255,7 +264,7 @@ void raised_leg_compensation(Ctx& c) {
     stave_offset(e.point, stave_y(c.m, e.point.height), glm::vec3(c_rest.x, c_rest.y, 0),
                  c.m.leg(s).reach(), c.m.leg(s).lateral_reach, side_sign(s), off, nullptr);
     const float behind = std::atan2(-off.z, -off.y) / kDeg;  // from hanging straight down
-    const float hip_ext = L[lj.upper].swing_a.max - 5.0f;
+    const float hip_ext = L[lj.upper].swing_a.max;
     if (behind > hip_ext) {
       const float tilt = std::min(kMaxTilt, behind - hip_ext);
       if (tilt > best_tilt) {
@@ -434,7 +443,7 @@ glm::vec3 support_ankle(const Ctx& c, Side s, const FootPlan& p, float* ankle_pi
   glm::vec3 ankle;
   switch (p.contact) {
     case FootContact::demi_pointe:
-      deg = c.S.preset().demi_pointe_ankle_deg;
+      deg = p.pitch_deg >= 0.0f ? p.pitch_deg : c.S.preset().demi_pointe_ankle_deg;
       ankle = p.anchor - pitch(p.dir, deg) * (r * g.ball);
       break;
     case FootContact::pointe: {
@@ -520,15 +529,24 @@ void plan_feet(Ctx& c, std::array<FootPlan, 2>& plans) {
     } else if (spec.plie == score::PlieDepth::grand &&
                !(spec.feet && spec.feet->position == score::FeetPosition::second) &&
                p.contact == FootContact::flat) {
-      p.contact = FootContact::demi_pointe;  // heels rise in grand plié except in second
+      // heels rise half way in grand plié, except in second
+      p.contact = FootContact::demi_pointe;
+      p.pitch_deg = 0.5f * c.S.preset().demi_pointe_ankle_deg;
     }
-    if (p.contact == FootContact::pointe) {
-      // the toe tips take the ball's place on the floor
+    if (p.contact == FootContact::demi_pointe || p.contact == FootContact::pointe) {
+      // rising, the dancer stays over her feet: the ankle keeps its place, the ball (or the
+      // toe tips) comes under it
       const FootGeo g = foot_geo(c.sk, sides[k]);
       const glm::quat r = yaw_to(p.dir);
-      const glm::vec3 d = r * (g.tip - g.ball);
-      p.anchor += glm::vec3(d.x, 0, d.z);
-      p.anchor.y = 0.0f;
+      const glm::vec3 flat_ball = r * g.ball;
+      const glm::vec3 ankle(p.anchor.x - flat_ball.x, 0.0f, p.anchor.z - flat_ball.z);
+      if (p.contact == FootContact::pointe) {
+        p.anchor = glm::vec3(ankle.x, 0.0f, ankle.z);
+      } else {
+        const float deg = p.pitch_deg >= 0.0f ? p.pitch_deg : c.S.preset().demi_pointe_ankle_deg;
+        const glm::vec3 pitched = pitch(p.dir, deg) * flat_ball;
+        p.anchor = glm::vec3(ankle.x + pitched.x, p.anchor.y, ankle.z + pitched.z);
+      }
     }
   }
 }
@@ -600,9 +618,7 @@ void place_root(Ctx& c, std::array<FootPlan, 2>& plans) {
       const float ci = std::clamp((l.a * l.a + l.b * l.b - dist * dist) / (2 * l.a * l.b), -1.0f, 1.0f);
       const float flex = 180.0f - std::acos(ci) / kDeg;
       const bool heel_down = p.contact == FootContact::flat;
-      if (!heel_down || !demi) {
-        if (flex > knee_max) return false;
-      }
+      if (flex > knee_max) return false;
       if (heel_down) {
         glm::vec3 knee;
         two_bone(hip, ankle, l.a, l.b, p.dir, knee);
@@ -708,8 +724,11 @@ void solve_leg(Ctx& c, Side s, FootPlan& p, float airborne_lift) {
   const glm::vec3 leg_dir = safe_normalize(ankle - hip, -kUp);
   glm::vec3 patella;
   if (p.support) {
-    patella = perpendicular(p.dir, leg_dir, w.F * kFront);  // the knee over the toes
-    patella = axis_angle(-leg_dir, sx * -tibia_turn - sx * foot_turn) * patella;
+    // a straight leg turns out mostly from the hip (the shin and foot add their shares); a bent
+    // one puts the knee over the toes, less what the shin turns below the knee
+    const bool bent = glm::length(ankle - hip) < lm.reach() - 1e-3f;
+    patella = perpendicular(p.dir, leg_dir, w.F * kFront);
+    patella = axis_angle(-leg_dir, -sx * (bent ? tibia_turn : tibia_turn + foot_turn)) * patella;
     patella = perpendicular(patella, leg_dir, w.F * kFront);
   } else {
     // the neutral patella carried by the shortest swing from the rest leg, then turned out
@@ -728,8 +747,14 @@ void solve_leg(Ctx& c, Side s, FootPlan& p, float airborne_lift) {
     if (sf > 1e-4f) c.warn.add({WarningCode::unreachable, e.bend_pos, lj.lower, sf, lm.upper});
     knee = hip + w.F * off;
     if (!p.support) {
-      // the foot hangs from the knee towards the notated ankle at the shank's length
-      ankle = knee + safe_normalize(ankle - knee, -kUp) * lm.lower;
+      // §4.3 for the leg: the ankle about the knee, at its notated height and width, its depth
+      // from the shank's length
+      const glm::vec3 knee_rel = glm::vec3(c_rest.x, c_rest.y, 0) + off;
+      glm::vec3 foff;
+      const float sf2 = stave_offset(e.point, stave_y(c.m, e.point.height), knee_rel, lm.lower,
+                                     lm.lateral_reach, sx, foff, nullptr);
+      if (sf2 > 1e-4f) c.warn.add({WarningCode::unreachable, e.pos, lj.foot, sf2, lm.lower});
+      ankle = knee + w.F * foff;
     } else {
       patella = perpendicular(knee - 0.5f * (hip + ankle), leg_dir, patella);
       const float sf2 = two_bone(hip, ankle, lm.upper, lm.lower, patella, knee);
@@ -768,8 +793,13 @@ void solve_leg(Ctx& c, Side s, FootPlan& p, float airborne_lift) {
   }
 
   w.leg[s == Side::right ? 0 : 1] = {hip, knee, ankle};
-  // thigh and shin rotations: the rest patella looks forward (+Z)
+  // thigh and shin rotations: the rest patella looks forward (+Z). A bent knee faces away from
+  // where the shin goes (its hinge decides); a straight one where the turnout turned it.
   const glm::vec3 thigh = knee - hip, shin = ankle - knee;
+  {
+    const glm::vec3 bend = perpendicular(shin, glm::normalize(thigh), glm::vec3(0.0f));
+    if (glm::length(bend) > 0.5f && angle_between_deg(thigh, shin) > 2.0f) patella = -bend;
+  }
   const glm::vec3 knee_front_thigh = perpendicular(patella, glm::normalize(thigh), patella);
   w.want[I(lj.upper)] = frame_rotation(c.sk.offset[I(lj.lower)], kFront, thigh, knee_front_thigh);
   glm::vec3 knee_front_shin = perpendicular(patella, glm::normalize(shin), patella);
@@ -808,7 +838,7 @@ void solve_leg(Ctx& c, Side s, FootPlan& p, float airborne_lift) {
     // a foot off the floor points: ankle plantar flexion, the toes continue the line
     const auto& lim = c.S.limits();
     skeleton::SwingTwist st;
-    st.swing_a = pr.pointed_ankle_deg;
+    st.swing_a = c.S.pointed_ankle_deg();
     st.twist = -foot_turn;  // abduction (toes out) is negative twist, both sides (mirrored)
     w.local[I(lj.foot)] = skeleton::compose(lim[lj.foot], st);
     w.has_local[I(lj.foot)] = true;
@@ -959,7 +989,7 @@ void solve_arm(Ctx& c, Side s, float widen, glm::vec3* wrist_out) {
       return skeleton::clamp(L[aj.upper], lu).excess_deg + skeleton::clamp(L[aj.lower], ll).excess_deg;
     };
     const float first = excess(o);
-    if (first > 0.5f) {
+    if (first > 3.0f) {
       const glm::vec3 inner = shoulder + glm::normalize(wrist - shoulder) *
                                              glm::dot(elbow - shoulder, glm::normalize(wrist - shoulder));
       const glm::vec3 other_elbow = 2.0f * inner - elbow;
@@ -1125,7 +1155,7 @@ void Solver::solve(const PoseSpec& spec, KeyPose& out) const {
   // legs that would pass through each other (seed §5.3 d): move the feet apart along the
   // front-back line until the capsules only touch (soft tissue compresses 1 cm)
   if (plans[0].support && plans[1].support && !airborne) {
-    constexpr float kCompression = 0.010f;
+    constexpr float kCompression = 0.020f;
     float overlap = leg_overlap(w.leg, radii_, kCompression);
     float moved = 0.0f;
     for (int iter = 0; iter < 3 && overlap > 1e-3f; ++iter) {
@@ -1144,7 +1174,10 @@ void Solver::solve(const PoseSpec& spec, KeyPose& out) const {
       for (int k = 0; k < 2; ++k) solve_leg(c, sides[k], plans[k], 0.0f);
       overlap = leg_overlap(w.leg, radii_, kCompression);
     }
-    if (moved > 0.0f)
+    // a named position's rule already means "as close as the legs allow": its correction is part
+    // of the rule; feet placed by explicit signs are reported
+    const bool named = plans[0].named && plans[1].named;
+    if (moved > 0.0f && (!named || overlap > 1e-3f))
       out.warnings.add({WarningCode::legs_intersect,
                         spec.feet ? spec.feet->pos : plans[0].pos, J::rightUpperLeg, moved,
                         overlap});
@@ -1155,8 +1188,11 @@ void Solver::solve(const PoseSpec& spec, KeyPose& out) const {
 
   // hands far enough apart (seed §5.3 g): fingertips at least min_hand_gap_m apart
   {
-    const float gap = glm::length(middle_tip(c, Side::left, wrist[1]) -
-                                  middle_tip(c, Side::right, wrist[0]));
+    // measured across the body (left is +X), so fingers that cross count as negative
+    const glm::vec3 across = w.chest * kLeft;
+    const float gap = glm::dot(middle_tip(c, Side::left, wrist[1]) -
+                                   middle_tip(c, Side::right, wrist[0]),
+                               across);
     const bool crossed = spec.ext[0].point.width < 0 || spec.ext[1].point.width < 0;
     if (gap < preset_.min_hand_gap_m && !crossed && !spec.ext[0].bend && !spec.ext[1].bend) {
       const float widen = 0.5f * (preset_.min_hand_gap_m - gap) + 0.004f;

@@ -38,7 +38,7 @@ WorldPose world_pose(const skeleton::Skeleton& s, const KeyPose& k);
 
 // Capsule radii used for the legs' intersection check (metres), from the default avatar's mesh.
 struct LegRadii {
-  float thigh_top = 0.070f, knee = 0.042f, calf = 0.045f, ankle = 0.028f;
+  float thigh_top = 0.070f, knee = 0.040f, calf = 0.045f, ankle = 0.028f;
 };
 
 class Solver {
@@ -55,6 +55,8 @@ class Solver {
   float rounded_chord() const { return rounded_chord_; }
   // The preset's classical hand as local rotations of the finger joints (identity elsewhere).
   const std::array<glm::quat, skeleton::kJointCount>& hand_pose() const { return hand_; }
+  // Ankle plantar flexion of a pointed foot: in line with the shin on this skeleton's foot.
+  float pointed_ankle_deg() const { return pointed_ankle_deg_; }
 
   // An unreachable point is an error (not only a warning) when it misses by more than this
   // fraction of the limb's reach: the score then asks for a position no dancer can take.
@@ -71,6 +73,7 @@ class Solver {
   float rounded_chord_ = 0.0f;  // shoulder-to-wrist distance of a rounded arm
   LegRadii radii_;
   std::array<glm::quat, skeleton::kJointCount> hand_{};
+  float pointed_ankle_deg_ = 70.0f;
 };
 
 }  // namespace engine::rules

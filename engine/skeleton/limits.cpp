@@ -62,7 +62,7 @@ Spec spec_for(J j) {
     case J::leftUpperArm:
       // a: +Z raises the arm from the T-pose (-90 = at the side); b: forward (+) / back;
       // twist: internal rotation +
-      return {Z, {-120, 95}, {-50, 135}, {-90, 90}, {-120, 95}, {-50, 135}, {-90, 90},
+      return {Z, {-120, 95}, {-50, 135}, {-90, 100}, {-120, 95}, {-50, 135}, {-90, 100},
               "raise + (from T-pose) / forward + / internal rotation +"};
     case J::leftLowerArm:
       // a: -Y flexes the elbow (forearm forward); twist: pronation + (bind is palm down)

@@ -3,7 +3,8 @@
 // Usage: node validate-gltf.mjs FILE...
 // Prints one summary line per file and every issue (errors, warnings, infos, hints) with its code
 // and JSON pointer. Exit status: 0 when no file has an error, 1 when any has, 2 on usage or I/O
-// failure, 77 when the gltf-validator package is not installed (run scripts/setup.sh).
+// failure, 77 when the gltf-validator package is not installed (run scripts/setup.sh) — except
+// under CI (CI=true), where a missing validator is a failure, never a skip.
 // Warnings never fail the run.
 import { readFile } from 'node:fs/promises';
 import path from 'node:path';
@@ -13,7 +14,7 @@ try {
   validator = (await import('gltf-validator')).default;
 } catch {
   console.error('validate-gltf: the gltf-validator package is missing; run scripts/setup.sh');
-  process.exit(77);
+  process.exit(process.env.CI ? 1 : 77);
 }
 
 const SEVERITY = ['error', 'warning', 'info', 'hint'];

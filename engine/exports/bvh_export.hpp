@@ -1,0 +1,66 @@
+// One dancer's motion as BioVision Hierarchy (BVH) text, for `arabesque export --format bvh`
+// and `GET /api/scores/{id}/export.bvh`.
+//
+// The file (a contract; bvh_import.hpp reads it back):
+// - Axes are the project's (+Y up, the dancer faces +Z, left = +X), the usual BVH convention:
+//   Blender's importer defaults (forward -Z, up Y) stand the dancer up facing the front view.
+// - Units: lengths in metres by default (BvhOptions::units_per_metre = 1), which Blender's
+//   importer (scale 1.0) takes as metres; 100 writes centimetres for tools that expect them.
+//   Angles in degrees. Numbers are fixed-point with 6 decimals ('.' decimal point, any locale).
+// - HIERARCHY: the skeleton's 51 joints under their VRM names, depth first from ROOT hips,
+//   children in JointId order, indented with tabs. OFFSET is the joint's rest offset from its
+//   parent (Skeleton::offset: the normalized bind pose has no rotation, so the BVH rest pose with
+//   all angles 0 is the avatar's bind pose). The root's OFFSET is the hips' rest position in the
+//   world. Leaf joints (head, toes, finger ends) close with an End Site at Skeleton::tip.
+// - CHANNELS: hips "Xposition Yposition Zposition Zrotation Xrotation Yrotation"; every other
+//   joint "Zrotation Xrotation Yrotation". The rotation channels compose in the order written:
+//   local = Rz(z) * Rx(x) * Ry(y) (column vectors; so Y is applied first to a child's vector),
+//   which is the joint's local rotation relative to the bind pose (skeleton.hpp). The hips'
+//   position channels are the root's absolute world position (not added to its OFFSET), which is
+//   how Blender's and three.js's importers read them.
+// - MOTION: frames at i / fps for i = 0 .. ceil(duration * fps) (the last frame may lie just
+//   past the duration, where the motion holds its last pose); "Frame Time:" is 1 / fps.
+//   Angles are unwrapped from frame to frame (each triple is the equivalent one closest to the
+//   previous frame's) so that Euler curves do not jump by 360° or flip through the gimbal
+//   alternative; a full turn therefore shows as Yrotation growing past 360.
+#pragma once
+
+#include <array>
+#include <cstddef>
+#include <span>
+#include <string>
+
+#include <glm/gtc/quaternion.hpp>
+#include <glm/vec3.hpp>
+
+#include "engine/motion/motion.hpp"
+#include "engine/skeleton/skeleton.hpp"
+
+namespace engine::exports {
+
+struct BvhOptions {
+  double fps = 30.0;              // frames per second of score time; finite and > 0
+  motion::EffortOverride effort;  // playback override passed to Motion::sample
+  std::size_t dancer = 0;         // < Motion::dancer_count()
+  double units_per_metre = 1.0;   // 1: metres, 100: centimetres
+};
+
+// One frame: every joint's local rotation (relative to the bind pose) and the root position.
+struct BvhFrame {
+  std::array<glm::quat, skeleton::kJointCount> local{};
+  glm::vec3 root{0.0f};
+};
+
+// Decomposes a rotation as Rz(z) * Rx(x) * Ry(y); returns {z, x, y} in radians, x in
+// [-pi/2, pi/2] (up to rounding at the gimbal, x = ±90°). Composes back to the rotation to
+// machine precision everywhere, the gimbal included.
+glm::dvec3 euler_zxy(const glm::dquat& q);
+
+// Writes the file for `frames` sampled every `frame_time` seconds (> 0).
+std::string write_bvh(const skeleton::Skeleton& s, std::span<const BvhFrame> frames,
+                      double frame_time, double units_per_metre = 1.0);
+
+// Samples one dancer of the motion as described above and writes it.
+std::string export_bvh(const motion::Motion& m, const BvhOptions& o = {});
+
+}  // namespace engine::exports

@@ -1,0 +1,27 @@
+# The exporters (glTF binary, BVH and its reader) and the `arabesque export` / `avatar` commands.
+arabesque_test(exports_gltf_test gltf_export_test.cpp LIBS engine_exports LABELS exports)
+arabesque_test(exports_bvh_test bvh_export_test.cpp LIBS engine_exports LABELS exports)
+
+if(TARGET arabesque)
+  # Exit codes, diagnostics and written files of the commands.
+  add_test(NAME exports_cli
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_export_test.sh $<TARGET_FILE:arabesque>
+                   ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/cli_work)
+  set_tests_properties(exports_cli PROPERTIES LABELS "exports;cli")
+
+  # A duet exported by the command and checked by the Khronos glTF Validator (tests/node, set up
+  # by scripts/setup.sh): zero errors required. Skipped (exit 77) when the validator is missing.
+  set(_export_glb ${CMAKE_CURRENT_BINARY_DIR}/duet_export.glb)
+  add_test(NAME exports_glb_write
+           COMMAND arabesque export ${CMAKE_CURRENT_SOURCE_DIR}/data/duet.bmn --format glb
+                   -o ${_export_glb})
+  set_tests_properties(exports_glb_write PROPERTIES FIXTURES_SETUP export_glb LABELS "exports")
+  find_program(ARABESQUE_NODE node)
+  if(ARABESQUE_NODE)
+    add_test(NAME exports_glb_validator
+             COMMAND ${ARABESQUE_NODE} ${PROJECT_SOURCE_DIR}/tests/node/validate-gltf.mjs
+                     ${_export_glb})
+    set_tests_properties(exports_glb_validator PROPERTIES FIXTURES_REQUIRED export_glb
+                         SKIP_RETURN_CODE 77 LABELS "exports;node")
+  endif()
+endif()

@@ -1,0 +1,297 @@
+#include "engine/exports/gltf_export.hpp"
+
+#include <cmath>
+#include <cstring>
+#include <set>
+#include <string>
+
+#include <gtest/gtest.h>
+
+#include "tests/engine/exports/export_fixtures.hpp"
+
+namespace engine::exports {
+namespace {
+
+using skeleton::JointId;
+using skeleton::kJointCount;
+
+// The GLB written and parsed back: everything below is checked on what a reader sees.
+tinygltf::Model round_trip(const std::vector<std::uint8_t>& glb) {
+  tinygltf::TinyGLTF io;
+  tinygltf::Model m;
+  std::string err, warn;
+  const bool ok = io.LoadBinaryFromMemory(&m, &err, &warn, glb.data(),
+                                          static_cast<unsigned int>(glb.size()), "");
+  EXPECT_TRUE(ok) << err;
+  return m;
+}
+
+std::vector<float> floats(const tinygltf::Model& m, int accessor) {
+  const tinygltf::Accessor& a = m.accessors.at(static_cast<std::size_t>(accessor));
+  EXPECT_EQ(a.componentType, TINYGLTF_COMPONENT_TYPE_FLOAT);
+  const tinygltf::BufferView& v = m.bufferViews.at(static_cast<std::size_t>(a.bufferView));
+  const auto comps = static_cast<std::size_t>(
+      tinygltf::GetNumComponentsInType(static_cast<std::uint32_t>(a.type)));
+  std::vector<float> out(a.count * comps);
+  const auto& data = m.buffers.at(static_cast<std::size_t>(v.buffer)).data;
+  const std::size_t start = v.byteOffset + a.byteOffset;
+  EXPECT_LE(start + out.size() * 4, data.size());
+  EXPECT_TRUE(v.byteStride == 0 || v.byteStride == comps * 4);
+  std::memcpy(out.data(), data.data() + start, out.size() * 4);
+  return out;
+}
+
+glm::quat quat_at(const std::vector<float>& v, std::size_t i) {
+  return glm::quat(v[i * 4 + 3], v[i * 4 + 0], v[i * 4 + 1], v[i * 4 + 2]);
+}
+
+// A glTF LINEAR rotation channel evaluated at time t (slerp between the bracketing keys).
+glm::quat evaluate(const std::vector<float>& times, const std::vector<float>& q, double t) {
+  if (t <= times.front()) return quat_at(q, 0);
+  if (t >= times.back()) return quat_at(q, times.size() - 1);
+  std::size_t i = 0;
+  while (times[i + 1] <= t) ++i;
+  if (times[i] == static_cast<float>(t)) return quat_at(q, i);
+  const float u = static_cast<float>((t - times[i]) / (times[i + 1] - times[i]));
+  return glm::slerp(quat_at(q, i), quat_at(q, i + 1), u);
+}
+
+float angle_between(glm::quat a, glm::quat b) {
+  const float d = std::min(1.0f, std::abs(glm::dot(glm::normalize(a), glm::normalize(b))));
+  return 2.0f * std::acos(d);
+}
+
+class GltfExportTest : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    scores_ = new std::vector<std::unique_ptr<testing::Compiled>>(testing::all_scores());
+  }
+  static void TearDownTestSuite() { delete scores_; }
+  static const testing::Compiled& duet() {
+    for (const auto& s : *scores_)
+      if (s->file.find("duet.bmn") != std::string::npos) return *s;
+    ADD_FAILURE() << "tests/engine/exports/data/duet.bmn is missing";
+    return *scores_->front();
+  }
+  static std::vector<std::unique_ptr<testing::Compiled>>* scores_;
+};
+std::vector<std::unique_ptr<testing::Compiled>>* GltfExportTest::scores_ = nullptr;
+
+TEST_F(GltfExportTest, FindsTheTestScores) { ASSERT_GE(scores_->size(), 2u); }
+
+TEST_F(GltfExportTest, OneAnimationPerDancerNamedById) {
+  for (const auto& s : *scores_) {
+    const tinygltf::Model m = round_trip(export_glb(s->motion));
+    ASSERT_EQ(m.animations.size(), s->motion.dancer_count()) << s->file;
+    ASSERT_EQ(m.skins.size(), s->motion.dancer_count()) << s->file;
+    for (std::size_t d = 0; d < s->motion.dancer_count(); ++d) {
+      EXPECT_EQ(m.animations[d].name, s->motion.dancer(d).id);
+      EXPECT_EQ(m.nodes[mesh_node(d)].name, "dancer " + s->motion.dancer(d).id);
+    }
+    EXPECT_EQ(m.nodes.size(), s->motion.dancer_count() * kNodesPerDancer);
+  }
+  EXPECT_EQ(duet().motion.dancer_count(), 2u);
+}
+
+TEST_F(GltfExportTest, EachDancerHasItsOwnSkinnedInstance) {
+  const auto& s = duet();
+  const tinygltf::Model m = round_trip(export_glb(s.motion));
+  std::set<int> scene_roots(m.scenes[0].nodes.begin(), m.scenes[0].nodes.end());
+  std::set<int> all_joints;
+  for (std::size_t d = 0; d < s.motion.dancer_count(); ++d) {
+    const tinygltf::Node& mn = m.nodes[mesh_node(d)];
+    ASSERT_GE(mn.skin, 0);
+    ASSERT_GE(mn.mesh, 0);
+    EXPECT_TRUE(mn.translation.empty() && mn.rotation.empty() && mn.matrix.empty());
+    EXPECT_TRUE(scene_roots.count(mesh_node(d)));
+    EXPECT_TRUE(scene_roots.count(joint_node(d, JointId::hips)));
+    const tinygltf::Skin& skin = m.skins[static_cast<std::size_t>(mn.skin)];
+    EXPECT_EQ(skin.skeleton, joint_node(d, JointId::hips));
+    ASSERT_EQ(skin.joints.size(), kJointCount);
+    for (std::size_t j = 0; j < kJointCount; ++j) {
+      const auto id = static_cast<JointId>(j);
+      EXPECT_EQ(skin.joints[j], joint_node(d, id));
+      EXPECT_TRUE(all_joints.insert(skin.joints[j]).second) << "joint node shared by two skins";
+      const tinygltf::Node& jn = m.nodes[joint_node(d, id)];
+      EXPECT_EQ(jn.name, skeleton::name(id));
+      const auto p = skeleton::parent(id);
+      if (p != skeleton::kNoParent) {
+        const auto& kids = m.nodes[joint_node(d, static_cast<JointId>(p))].children;
+        EXPECT_NE(std::find(kids.begin(), kids.end(), joint_node(d, id)), kids.end());
+      }
+    }
+  }
+  // Distinct mesh entries (Blender: one mesh object per armature) over the same vertex data.
+  ASSERT_EQ(m.meshes.size(), 2u);
+  EXPECT_EQ(m.meshes[0].primitives[0].attributes.at("POSITION"),
+            m.meshes[1].primitives[0].attributes.at("POSITION"));
+  const auto& extras = m.scenes[0].extras.Get("dancers");
+  ASSERT_TRUE(extras.IsArray());
+  ASSERT_EQ(extras.ArrayLen(), 2u);
+  EXPECT_EQ(extras.Get(1).Get("id").Get<std::string>(), "D");
+  EXPECT_EQ(extras.Get(1).Get("hips").Get<int>(), joint_node(1, JointId::hips));
+}
+
+TEST_F(GltfExportTest, ChannelsTargetTheRightNodes) {
+  const auto& s = duet();
+  const tinygltf::Model m = round_trip(export_glb(s.motion));
+  for (std::size_t d = 0; d < m.animations.size(); ++d) {
+    const tinygltf::Animation& a = m.animations[d];
+    ASSERT_EQ(a.channels.size(), kJointCount + 1);
+    std::set<int> rotated;
+    int translated = 0;
+    for (const auto& c : a.channels) {
+      EXPECT_GE(c.target_node, static_cast<int>(d) * kNodesPerDancer);
+      EXPECT_LT(c.target_node, joint_node(d, JointId::hips) + static_cast<int>(kJointCount));
+      const tinygltf::AnimationSampler& smp = a.samplers.at(static_cast<std::size_t>(c.sampler));
+      EXPECT_EQ(smp.interpolation, "LINEAR");
+      if (c.target_path == "rotation") {
+        EXPECT_TRUE(rotated.insert(c.target_node).second);
+        EXPECT_EQ(m.accessors[static_cast<std::size_t>(smp.output)].type, TINYGLTF_TYPE_VEC4);
+      } else {
+        EXPECT_EQ(c.target_path, "translation");
+        EXPECT_EQ(c.target_node, joint_node(d, JointId::hips));
+        EXPECT_EQ(m.accessors[static_cast<std::size_t>(smp.output)].type, TINYGLTF_TYPE_VEC3);
+        ++translated;
+      }
+    }
+    EXPECT_EQ(rotated.size(), kJointCount);
+    EXPECT_EQ(translated, 1);
+  }
+}
+
+TEST_F(GltfExportTest, SamplerInputsIncreaseAndCoverTheMotion) {
+  for (const auto& s : *scores_) {
+    const tinygltf::Model m = round_trip(export_glb(s->motion));
+    for (std::size_t d = 0; d < m.animations.size(); ++d) {
+      const auto& a = m.animations[d];
+      const int input = a.samplers[0].input;
+      for (const auto& smp : a.samplers) EXPECT_EQ(smp.input, input);  // shared per dancer
+      const std::vector<float> t = floats(m, input);
+      ASSERT_GE(t.size(), s->motion.duration() > 0.0 ? 2u : 1u);
+      EXPECT_EQ(t.front(), 0.0f);
+      EXPECT_FLOAT_EQ(t.back(), static_cast<float>(s->motion.duration()));
+      for (std::size_t i = 1; i < t.size(); ++i) ASSERT_GT(t[i], t[i - 1]) << s->file << " " << i;
+      const auto& acc = m.accessors[static_cast<std::size_t>(input)];
+      ASSERT_EQ(acc.minValues.size(), 1u);
+      EXPECT_EQ(acc.minValues[0], 0.0);
+      EXPECT_FLOAT_EQ(static_cast<float>(acc.maxValues[0]), t.back());
+      // about fps samples per second, plus the key times
+      EXPECT_GE(t.size(), static_cast<std::size_t>(s->motion.duration() * 30.0));
+      for (const auto& k : s->motion.dancer(d).keys)
+        EXPECT_NE(std::find(t.begin(), t.end(), static_cast<float>(k.time)), t.end())
+            << "key time " << k.time << " is not a keyframe";
+    }
+  }
+}
+
+TEST_F(GltfExportTest, RotationsAreUnitAndSignContinuous) {
+  for (const auto& s : *scores_) {
+    const tinygltf::Model m = round_trip(export_glb(s->motion));
+    for (const auto& a : m.animations) {
+      for (const auto& c : a.channels) {
+        if (c.target_path != "rotation") continue;
+        const std::vector<float> q =
+            floats(m, a.samplers[static_cast<std::size_t>(c.sampler)].output);
+        for (std::size_t i = 0; i < q.size() / 4; ++i) {
+          const glm::quat v = quat_at(q, i);
+          ASSERT_NEAR(glm::length(v), 1.0f, 1e-6f);
+          if (i == 0) {
+            EXPECT_GE(v.w, 0.0f);
+          } else {
+            EXPECT_GE(glm::dot(v, quat_at(q, i - 1)), 0.0f);
+          }
+        }
+      }
+    }
+  }
+}
+
+// The decoded animation reproduces Motion::sample at every key pose and every keyframe.
+TEST_F(GltfExportTest, DecodedPosesEqualTheSampledMotion) {
+  for (const auto& s : *scores_) {
+    const motion::Motion& mo = s->motion;
+    const tinygltf::Model m = round_trip(export_glb(mo));
+    for (std::size_t d = 0; d < m.animations.size(); ++d) {
+      const auto& a = m.animations[d];
+      std::vector<float> t;
+      std::array<std::vector<float>, kJointCount> rot;
+      std::vector<float> root;
+      for (const auto& c : a.channels) {
+        const auto& smp = a.samplers[static_cast<std::size_t>(c.sampler)];
+        t = floats(m, smp.input);
+        const int j = c.target_node - joint_node(d, JointId::hips);
+        if (c.target_path == "rotation")
+          rot[static_cast<std::size_t>(j)] = floats(m, smp.output);
+        else
+          root = floats(m, smp.output);
+      }
+      std::vector<double> check;
+      for (const auto& k : mo.dancer(d).keys) check.push_back(k.time);
+      // the exporter's own (double) sample times: a keyframe holds the pose at that time
+      const std::vector<double> times = sample_times(mo, d, 30.0);
+      ASSERT_EQ(times.size(), t.size());
+      for (std::size_t i = 0; i < times.size(); i += 7) check.push_back(times[i]);
+      std::array<glm::quat, kJointCount> local{};
+      for (double time : check) {
+        glm::vec3 r;
+        mo.sample(d, time, {}, local, r);
+        for (std::size_t j = 0; j < kJointCount; ++j) {
+          const glm::quat g = evaluate(t, rot[j], time);
+          glm::quat e = glm::normalize(local[j]);
+          if (glm::dot(e, g) < 0.0f) e = -e;
+          for (int c = 0; c < 4; ++c)
+            ASSERT_NEAR(g[c], e[c], 1e-4f)
+                << s->file << " dancer " << d << " joint "
+                << skeleton::name(static_cast<JointId>(j)) << " t=" << time;
+        }
+        std::size_t i = 0;
+        while (i + 1 < t.size() && t[i] < static_cast<float>(time)) ++i;
+        if (t[i] == static_cast<float>(time)) {
+          for (int c = 0; c < 3; ++c) EXPECT_NEAR(root[i * 3 + c], r[c], 1e-5f);
+        }
+      }
+    }
+  }
+}
+
+TEST_F(GltfExportTest, DancerSelectionAndEffortOverride) {
+  const auto& s = duet();
+  GltfExportOptions o;
+  o.dancers = {1};
+  o.fps = 12;
+  o.effort.time = 1.0f;
+  const tinygltf::Model m = round_trip(export_glb(s.motion, o));
+  ASSERT_EQ(m.animations.size(), 1u);
+  EXPECT_EQ(m.animations[0].name, "D");
+  ASSERT_EQ(m.skins.size(), 1u);
+  const auto& a = m.animations[0];
+  const std::vector<float> t = floats(m, a.samplers[0].input);
+  EXPECT_LE(t.size(), static_cast<std::size_t>(s.motion.duration() * 12.0) + 2 +
+                          s.motion.dancer(1).keys.size());
+  // channel 1 is joint 0 (hips) rotation: compare one mid-motion keyframe with the override
+  const auto& c = a.channels[1];
+  ASSERT_EQ(c.target_path, "rotation");
+  const std::vector<float> q = floats(m, a.samplers[static_cast<std::size_t>(c.sampler)].output);
+  const std::size_t i = t.size() / 2;
+  std::array<glm::quat, kJointCount> local{};
+  glm::vec3 r;
+  s.motion.sample(1, t[i], o.effort, local, r);
+  EXPECT_LT(angle_between(quat_at(q, i), local[0]), 1e-3f);
+}
+
+TEST(SampleTimes, GridPlusKeysStrictlyIncreasing) {
+  const auto c = testing::compile_file("tests/engine/exports/data/solo.bmn");
+  ASSERT_TRUE(c);
+  const auto t = sample_times(c->motion, 0, 30.0);
+  ASSERT_FALSE(t.empty());
+  EXPECT_EQ(t.front(), 0.0);
+  EXPECT_EQ(t.back(), c->motion.duration());
+  for (std::size_t i = 1; i < t.size(); ++i) {
+    EXPECT_GT(static_cast<float>(t[i]), static_cast<float>(t[i - 1]));
+    EXPECT_LE(t[i] - t[i - 1], 1.0 / 30.0 + 1e-9);
+  }
+}
+
+}  // namespace
+}  // namespace engine::exports
