@@ -796,13 +796,20 @@ void solve_leg(Ctx& c, Side s, FootPlan& p, float airborne_lift) {
   // thigh and shin rotations: the rest patella looks forward (+Z). A bent knee faces away from
   // where the shin goes (its hinge decides); a straight one where the turnout turned it.
   const glm::vec3 thigh = knee - hip, shin = ankle - knee;
+  bool knee_bent = false;
   {
     const glm::vec3 bend = perpendicular(shin, glm::normalize(thigh), glm::vec3(0.0f));
-    if (glm::length(bend) > 0.5f && angle_between_deg(thigh, shin) > 2.0f) patella = -bend;
+    if (glm::length(bend) > 0.5f && angle_between_deg(thigh, shin) > 2.0f) {
+      patella = -bend;
+      knee_bent = true;
+    }
   }
   const glm::vec3 knee_front_thigh = perpendicular(patella, glm::normalize(thigh), patella);
   w.want[I(lj.upper)] = frame_rotation(c.sk.offset[I(lj.lower)], kFront, thigh, knee_front_thigh);
-  glm::vec3 knee_front_shin = perpendicular(patella, glm::normalize(shin), patella);
+  // the front of the shin: where the thigh comes from when the knee is bent (a pure hinge)
+  glm::vec3 knee_front_shin =
+      knee_bent ? perpendicular(glm::normalize(thigh), glm::normalize(shin), patella)
+                : perpendicular(patella, glm::normalize(shin), patella);
   knee_front_shin = turn_out(knee_front_shin, -glm::normalize(shin), s, tibia_turn);
   w.want[I(lj.lower)] = frame_rotation(c.sk.offset[I(lj.foot)], kFront, shin, knee_front_shin);
   w.has_want[I(lj.upper)] = w.has_want[I(lj.lower)] = true;

@@ -34,8 +34,11 @@ struct Spec {
 // Ballet profile: professional dancers measured by Hamilton et al. 1992 ("A profile of the
 // musculoskeletal characteristics of elite professional ballet dancers", Am J Sports Med 20:267)
 // show more hip external rotation, hip flexion and ankle plantar flexion; the values below are
-// the ranges a trained classical dancer works in: hip external rotation 70° (turnout is carried
-// mostly there, the rest below the knee: tibial rotation 12°, foot abduction 20°), hip flexion
+// the ranges a trained classical dancer works in: hip external rotation 70° standing (turnout is
+// carried mostly there, the rest below the knee: tibial rotation 12°, foot abduction 20°); as a
+// twist after the swing (this file's measure) a leg à la seconde or in retiré with the knee to
+// the ceiling twists 90°, which the abducted, flexed hip and the opened pelvis allow, so the
+// box's twist reaches 100°; hip flexion
 // 150°, extension 55° and abduction 100° (développé and grand battement), ankle plantar flexion 95° (a pointed
 // foot whose line continues the shin; the foot is one segment, so the midfoot's part is here),
 // toe extension 90° (a high demi-pointe), back bend (cambré) 30° at spine and chest each.
@@ -74,7 +77,7 @@ Spec spec_for(J j) {
               "extension + / radial deviation + / none"};
     case J::leftUpperLeg:
       // a: +X extends (leg back), - flexes; b: abduction +; twist: internal rotation +
-      return {X, {-115, 30}, {-30, 55}, {-45, 40}, {-150, 55}, {-40, 100}, {-70, 35},
+      return {X, {-115, 30}, {-30, 55}, {-45, 40}, {-150, 55}, {-40, 100}, {-100, 35},
               "extension + / abduction + / internal rotation +"};
     case J::leftLowerLeg:
       // a: +X flexes the knee; twist: internal tibial rotation +
