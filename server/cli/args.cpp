@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <charconv>
 #include <cmath>
+#include <sstream>
 
 namespace server::cli {
 
@@ -71,6 +72,28 @@ std::optional<double> number(const std::string& text, double lo, double hi, std:
     return std::nullopt;
   }
   return v;
+}
+
+bool parse_effort(const std::string& text, engine::motion::EffortOverride& out,
+                  std::string& error) {
+  std::stringstream ss(text);
+  std::string item;
+  bool any = false;
+  while (std::getline(ss, item, ',')) {
+    const auto eq = item.find('=');
+    const std::string key = item.substr(0, eq);
+    if (eq == std::string::npos || (key != "weight" && key != "time" && key != "space")) {
+      error = "--effort takes weight=W,time=T,space=S, not \"" + item + "\"";
+      return false;
+    }
+    const auto v = number(item.substr(eq + 1), -1, 1, error, "--effort " + key);
+    if (!v) return false;
+    const auto f = static_cast<float>(*v);
+    (key == "weight" ? out.weight : key == "time" ? out.time : out.space) = f;
+    any = true;
+  }
+  if (!any) error = "--effort takes weight=W,time=T,space=S";
+  return any;
 }
 
 }  // namespace server::cli

@@ -9,6 +9,8 @@
 #include <string>
 #include <vector>
 
+#include "engine/motion/motion.hpp"
+
 namespace server::cli {
 
 struct Args {
@@ -25,5 +27,9 @@ Args parse(int argc, char** argv, int first, const std::vector<std::string>& wit
 // A finite number in [lo, hi], or a message.
 std::optional<double> number(const std::string& text, double lo, double hi, std::string& error,
                              const std::string& what);
+
+// `weight=W,time=T,space=S` (any non-empty subset, each -1..1) into an override; false with
+// `error` set on bad input.
+bool parse_effort(const std::string& text, engine::motion::EffortOverride& out, std::string& error);
 
 }  // namespace server::cli

@@ -22,20 +22,46 @@ constexpr const char* kUsage =
     "                  time sustained..sudden, space indirect..direct)\n"
     "Exit status: 0 success, 1 errors in the score, 2 usage.\n";
 
-bool parse_effort(const std::string& text, std::string& error) {
-  std::stringstream ss(text);
-  std::string item;
-  while (std::getline(ss, item, ',')) {
-    const auto eq = item.find('=');
-    const std::string key = item.substr(0, eq);
-    if (eq == std::string::npos || (key != "weight" && key != "time" && key != "space")) {
-      error = "--effort takes weight=W,time=T,space=S, not \"" + item + "\"";
-      return false;
-    }
-    if (!number(item.substr(eq + 1), -1, 1, error, "--effort " + key)) return false;
+// The animation sampled at `fps` from 0 to the last key, every dancer in every frame. A frame
+// that falls on a key pose of any dancer (within 1 µs) is `key: true` and carries that key's
+// warnings; the motion's own notes (a refitted jump) are printed on stderr.
+int print_sampled(const engine::score::Score& s, const engine::rules::Solver& solver,
+                  const std::vector<std::vector<engine::rules::KeyPoseAt>>& keys, double fps,
+                  const engine::motion::EffortOverride& effort) {
+  using namespace engine;
+  const motion::Motion m = motion::Motion::compile(s, solver);
+  for (const auto& n : m.notes()) {
+    std::cerr << s.file << ":" << n.pos.line << ":" << n.pos.column << ": note: "
+              << (n.code == motion::MotionNote::Code::jump_refit
+                      ? "the jump's notated time is too short for a real flight; gravity "
+                        "refitted to " + std::to_string(n.value) + " m/s²"
+                      : std::string("two airborne keys in a row: the root is interpolated"))
+              << "\n";
   }
-  return true;
+  const auto count = static_cast<std::size_t>(std::floor(m.duration() * fps + 1e-9)) + 1;
+  std::vector<std::vector<rules::KeyPose>> poses(count, std::vector<rules::KeyPose>(m.dancer_count()));
+  std::vector<exports::PoseFrame> frames(count);
+  for (std::size_t i = 0; i < count; ++i) {
+    const double t = static_cast<double>(i) / fps;
+    exports::PoseFrame& f = frames[i];
+    f.time = t;
+    m.timing().bar_count_at(t, f.bar, f.count);
+    for (std::size_t d = 0; d < m.dancer_count(); ++d) {
+      rules::KeyPose& p = poses[i][d];
+      m.sample(d, t, effort, p.local, p.root);
+      for (const auto& k : keys[d]) {
+        if (std::abs(m.timing().time_of(k.frame->bar, k.frame->count) - t) < 1e-6) {
+          f.key = true;
+          p.warnings = k.pose.warnings;
+        }
+      }
+      f.dancers.push_back({s.header.dancers[d].id, &p});
+    }
+  }
+  std::cout << exports::pose_json(solver.skeleton(), frames, s.file);
+  return 0;
 }
+
 }  // namespace
 
 int pose(int argc, char** argv) {
@@ -49,13 +75,12 @@ int pose(int argc, char** argv) {
   std::optional<double> turnout;
   if (error.empty() && a.options.count("--turnout"))
     turnout = number(a.options.at("--turnout"), 0, 90, error, "--turnout");
-  if (error.empty() && a.options.count("--effort")) parse_effort(a.options.at("--effort"), error);
-  if (error.empty() && a.options.count("--fps")) {
-    if (number(a.options.at("--fps"), 1, 1000, error, "--fps")) {
-      error = "--fps: sampled motion between key poses is not built yet; without --fps the key "
-              "poses are printed";
-    }
-  }
+  engine::motion::EffortOverride effort;
+  if (error.empty() && a.options.count("--effort"))
+    parse_effort(a.options.at("--effort"), effort, error);
+  std::optional<double> fps;
+  if (error.empty() && a.options.count("--fps"))
+    fps = number(a.options.at("--fps"), 1, 1000, error, "--fps");
   if (!error.empty()) {
     std::cerr << "arabesque pose: " << error << "\n" << kUsage;
     return 2;
@@ -89,6 +114,8 @@ int pose(int argc, char** argv) {
     for (const auto& e : errors) std::cerr << e.format() << "\n";
     return 1;
   }
+
+  if (fps) return print_sampled(s, solver, keys, *fps, effort);
 
   // one frame per distinct key time; each lists the dancers with a key pose then
   const motion::Timing timing = motion::timing_of(s);

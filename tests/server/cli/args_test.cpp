@@ -16,8 +16,8 @@ Args run(std::vector<std::string> words, const std::vector<std::string>& with_va
 }
 
 TEST(Args, FlagsWithSpaceOrEqualsAndPositionals) {
-  const Args a = run({"score.bmn", "--fps", "30", "--turnout=70", "-o", "out.glb"},
-                     {"--fps", "--turnout"});
+  const Args a =
+      run({"score.bmn", "--fps", "30", "--turnout=70", "-o", "out.glb"}, {"--fps", "--turnout"});
   EXPECT_TRUE(a.error.empty());
   ASSERT_EQ(a.positional.size(), 1u);
   EXPECT_EQ(a.positional[0], "score.bmn");
