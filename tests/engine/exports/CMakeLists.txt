@@ -23,5 +23,23 @@ if(TARGET arabesque)
                      ${_export_glb})
     set_tests_properties(exports_glb_validator PROPERTIES FIXTURES_REQUIRED export_glb
                          SKIP_RETURN_CODE 77 LABELS "exports;node")
+
+    # Every bundled score exported and validated: the files a rehearsal room actually gets.
+    file(GLOB _bundled CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/scores/*.bmn)
+    foreach(_score ${_bundled})
+      get_filename_component(_name ${_score} NAME_WE)
+      set(_glb ${CMAKE_CURRENT_BINARY_DIR}/bundled_${_name}.glb)
+      add_test(NAME exports_glb_write.${_name}
+               COMMAND arabesque export ${_score} --format glb -o ${_glb})
+      set_tests_properties(exports_glb_write.${_name} PROPERTIES FIXTURES_SETUP glb_${_name}
+                           LABELS "exports")
+      add_test(NAME exports_glb_validator.${_name}
+               COMMAND ${ARABESQUE_NODE} ${PROJECT_SOURCE_DIR}/tests/node/validate-gltf.mjs ${_glb})
+      set_tests_properties(exports_glb_validator.${_name} PROPERTIES FIXTURES_REQUIRED
+                           glb_${_name} SKIP_RETURN_CODE 77 LABELS "exports;node")
+    endforeach()
   endif()
 endif()
+
+arabesque_test(exports_pose_json_test pose_json_test.cpp LIBS engine_exports LABELS exports)
+target_link_libraries(exports_pose_json_test PRIVATE nlohmann_json::nlohmann_json)
