@@ -1,7 +1,48 @@
-# server/: the `arabesque` program (command line now; the rehearsal service in `serve`).
-add_library(server_cli STATIC cli/args.cpp cli/check.cpp cli/pose.cpp cli/load.cpp)
+# server/: the `arabesque` program (command line, and the rehearsal service in `serve`).
+add_library(server_cli STATIC cli/args.cpp cli/check.cpp cli/pose.cpp cli/load.cpp cli/export.cpp)
 target_include_directories(server_cli PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(server_cli PUBLIC engine)
 
+find_package(Boost 1.81 REQUIRED)
+find_package(SQLite3 REQUIRED)
+find_package(Threads REQUIRED)
+
+# server_routing: HTTP routing without any I/O (the fuzz build compiles router.cpp directly).
+add_library(server_routing STATIC http/router.cpp)
+target_include_directories(server_routing PUBLIC ${PROJECT_SOURCE_DIR})
+
+# server_room_clock: a room's playback clock and control semantics, proto only (fuzzed too).
+add_library(server_room_clock STATIC rooms/clock.cpp)
+target_include_directories(server_room_clock PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(server_room_clock PUBLIC proto)
+
+# The OpenAPI document, embedded as bytes (re-generated when openapi.json changes).
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS
+             ${CMAKE_CURRENT_SOURCE_DIR}/http/openapi.json)
+file(READ ${CMAKE_CURRENT_SOURCE_DIR}/http/openapi.json ARABESQUE_OPENAPI_HEX HEX)
+string(REGEX REPLACE "([0-9a-f][0-9a-f])" "0x\\1," ARABESQUE_OPENAPI_BYTES
+       "${ARABESQUE_OPENAPI_HEX}")
+file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/openapi_json.cpp.in
+     "// Generated from server/http/openapi.json by server/CMakeLists.txt.\n"
+     "#include <string_view>\nnamespace server::http {\nnamespace {\n"
+     "constexpr char kBytes[] = {${ARABESQUE_OPENAPI_BYTES}};\n}\n"
+     "extern const std::string_view kOpenApiJson;\n"
+     "const std::string_view kOpenApiJson(kBytes, sizeof kBytes);\n}\n")
+configure_file(${CMAKE_CURRENT_BINARY_DIR}/openapi_json.cpp.in
+               ${CMAKE_CURRENT_BINARY_DIR}/openapi_json.cpp COPYONLY)
+
+# server_service: the rehearsal service (Beast HTTP + WebSocket, SQLite, rooms).
+add_library(server_service STATIC
+  config.cpp metrics.cpp service.cpp server.cpp
+  storage/store.cpp scores/compiled.cpp rooms/room.cpp rooms/registry.cpp
+  http/api.cpp http/session.cpp ws/session.cpp
+  ${CMAKE_CURRENT_BINARY_DIR}/openapi_json.cpp)
+target_include_directories(server_service PUBLIC ${PROJECT_SOURCE_DIR})
+target_compile_definitions(server_service PRIVATE ARABESQUE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+target_link_libraries(server_service
+  PUBLIC server_routing server_room_clock engine proto Boost::headers SQLite::SQLite3
+         Threads::Threads
+  PRIVATE nlohmann_json::nlohmann_json)
+
 add_executable(arabesque main.cpp)
-target_link_libraries(arabesque PRIVATE server_cli)
+target_link_libraries(arabesque PRIVATE server_cli server_service)

@@ -3,6 +3,7 @@
 #include <iostream>
 
 #include "server/cli/commands.hpp"
+#include "server/server.hpp"
 
 namespace {
 constexpr const char* kUsage =
@@ -10,8 +11,9 @@ constexpr const char* kUsage =
     "\n"
     "  check FILE...        validate BMN text scores\n"
     "  pose FILE [...]      print the dancers' poses as JSON\n"
-    "  export FILE ...      write the animated dancer as glTF binary or BVH (not built yet)\n"
-    "  serve [...]          run the rehearsal service (not built yet)\n"
+    "  export FILE ...      write the animated dancers as glTF binary or BVH\n"
+    "  avatar -o OUT        write the default avatar as glTF binary\n"
+    "  serve [...]          run the rehearsal service\n"
     "\n"
     "`arabesque COMMAND --help` describes each command.\n";
 }
@@ -28,10 +30,10 @@ int main(int argc, char** argv) {
   }
   if (!std::strcmp(cmd, "check")) return server::cli::check(argc, argv);
   if (!std::strcmp(cmd, "pose")) return server::cli::pose(argc, argv);
-  if (!std::strcmp(cmd, "export") || !std::strcmp(cmd, "serve")) {
-    std::cerr << "arabesque " << cmd << ": not built yet in this version\n";
-    return 2;
-  }
+  // export and avatar (server/cli/export.cpp)
+  if (!std::strcmp(cmd, "export")) return server::cli::export_motion(argc, argv);
+  if (!std::strcmp(cmd, "avatar")) return server::cli::avatar(argc, argv);
+  if (!std::strcmp(cmd, "serve")) return server::serve(argc, argv, 2);
   std::cerr << "arabesque: unknown command \"" << cmd << "\"\n" << kUsage;
   return 2;
 }

@@ -1,0 +1,237 @@
+#include "server/http/session.hpp"
+
+#include <boost/asio/dispatch.hpp>
+#include <boost/asio/post.hpp>
+#include <boost/beast/websocket.hpp>
+
+#include <cstdio>
+#include <ctime>
+#include <iostream>
+
+#include "server/http/router.hpp"
+#include "server/ws/session.hpp"
+
+namespace server::http {
+
+namespace beast = boost::beast;
+namespace net = boost::asio;
+namespace websocket = beast::websocket;
+
+bool Connections::add(const std::shared_ptr<Session>& s) {
+  std::lock_guard lock(mu_);
+  if (open_.size() >= kMaxConnections) return false;
+  open_[s.get()] = s;
+  return true;
+}
+
+void Connections::remove(const Session* s) {
+  std::lock_guard lock(mu_);
+  open_.erase(s);
+}
+
+std::size_t Connections::size() {
+  std::lock_guard lock(mu_);
+  return open_.size();
+}
+
+void Connections::drain_all() {
+  std::vector<std::shared_ptr<Session>> all;
+  {
+    std::lock_guard lock(mu_);
+    for (auto& [k, w] : open_)
+      if (auto s = w.lock()) all.push_back(std::move(s));
+  }
+  for (auto& s : all) s->drain();
+}
+
+Session::Session(net::ip::tcp::socket&& socket, Service& service, net::thread_pool& work,
+                 Connections& connections)
+    : stream_(std::move(socket)), service_(service), work_(work), connections_(connections) {
+  boost::system::error_code ec;
+  const auto ep = stream_.socket().remote_endpoint(ec);
+  remote_ = ec ? "-" : ep.address().to_string() + ":" + std::to_string(ep.port());
+}
+
+Session::~Session() { connections_.remove(this); }
+
+void Session::run() {
+  net::dispatch(stream_.get_executor(),
+                beast::bind_front_handler(&Session::do_read, shared_from_this()));
+}
+
+void Session::drain() {
+  net::post(stream_.get_executor(), [self = shared_from_this()] {
+    self->draining_ = true;
+    if (self->idle_ && !self->handed_over_) self->close();
+  });
+}
+
+void Session::close() {
+  boost::system::error_code ignored;
+  stream_.socket().shutdown(net::ip::tcp::socket::shutdown_both, ignored);
+  stream_.socket().close(ignored);
+}
+
+void Session::do_read() {
+  if (draining_) return close();
+  parser_.emplace();
+  parser_->header_limit(static_cast<std::uint32_t>(kMaxHeaderBytes));
+  parser_->body_limit(kMaxScoreBody);  // the largest; the route's limit is set after the header
+  idle_ = true;
+  stream_.expires_after(kReadTimeout);
+  beast::http::async_read_header(
+      stream_, buffer_, *parser_,
+      beast::bind_front_handler(&Session::on_header, shared_from_this()));
+}
+
+void Session::on_header(beast::error_code ec, std::size_t) {
+  idle_ = false;
+  started_ = std::chrono::steady_clock::now();
+  if (ec == beast::http::error::end_of_stream || ec == net::error::operation_aborted ||
+      ec == beast::error::timeout || ec == net::error::eof || ec == net::error::connection_reset)
+    return close();
+  method_ = "-";
+  target_ = "-";
+  if (ec) {
+    if (ec == beast::http::error::body_limit)
+      return send(problem(413, "Content Too Large",
+                          "the body is limited to " + std::to_string(kMaxScoreBody) + " bytes", 11,
+                          false));
+    if (ec == beast::http::error::header_limit)
+      return send(problem(431, "Request Header Fields Too Large",
+                          "the request line and headers are limited to " +
+                              std::to_string(kMaxHeaderBytes) + " bytes",
+                          11, false));
+    return send(problem(400, "Bad Request", "malformed HTTP request: " + ec.message(), 11, false));
+  }
+  const auto& req = parser_->get();
+  method_ = std::string(req.method_string());
+  target_ = std::string(req.target());
+  if (websocket::is_upgrade(req)) return upgrade();
+  const std::size_t limit = body_limit(req.method_string(), req.target());
+  if (parser_->content_length() && *parser_->content_length() > limit)
+    return send(problem(413, "Content Too Large",
+                        "the body is limited to " + std::to_string(limit) + " bytes", req.version(),
+                        false));
+  parser_->body_limit(limit);
+  if (beast::iequals(req[beast::http::field::expect], "100-continue")) {
+    // tell the client to send the body (curl waits otherwise); the limit is checked as it comes
+    auto cont = std::make_shared<beast::http::response<beast::http::empty_body>>(
+        beast::http::status::continue_, req.version());
+    beast::http::async_write(
+        stream_, *cont, [self = shared_from_this(), cont](beast::error_code wec, std::size_t) {
+          if (wec) return self->close();
+          self->stream_.expires_after(kBodyTimeout);
+          beast::http::async_read(self->stream_, self->buffer_, *self->parser_,
+                                  beast::bind_front_handler(&Session::on_body, self));
+        });
+    return;
+  }
+  stream_.expires_after(kBodyTimeout);
+  beast::http::async_read(stream_, buffer_, *parser_,
+                          beast::bind_front_handler(&Session::on_body, shared_from_this()));
+}
+
+void Session::on_body(beast::error_code ec, std::size_t) {
+  if (ec == beast::http::error::body_limit)
+    return send(
+        problem(413, "Content Too Large",
+                "the body is limited to " + std::to_string(body_limit(method_, target_)) + " bytes",
+                parser_->get().version(), false));
+  if (ec == beast::error::timeout || ec == net::error::eof || ec == net::error::connection_reset ||
+      ec == beast::http::error::partial_message)
+    return close();
+  if (ec)
+    return send(problem(400, "Bad Request", "malformed HTTP request: " + ec.message(), 11, false));
+  dispatch_request();
+}
+
+void Session::dispatch_request() {
+  auto req = std::make_shared<Request>(parser_->release());
+  net::post(work_, [self = shared_from_this(), req] {
+    Response res = handle(self->service_, *req);
+    net::post(self->stream_.get_executor(),
+              [self, res = std::move(res)]() mutable { self->send(std::move(res)); });
+  });
+}
+
+void Session::upgrade() {
+  const Request& req = parser_->get();
+  const unsigned v = req.version();
+  const Match m = match(req.method_string(), req.target());
+  if (m.route != Route::room_socket) {
+    parser_->body_limit(kMaxOtherBody);
+    if (!parser_->is_done())
+      return send(problem(400, "Bad Request", "an upgrade request has no body", v, false));
+    return dispatch_request();
+  }
+  if (service_.draining)
+    return send(problem(503, "Service Unavailable", "the service is shutting down", v, false));
+  const auto role_text = m.query.get("role").value_or("viewer");
+  if (role_text != "viewer" && role_text != "conductor")
+    return send(problem(400, "Bad Request", "role must be conductor or viewer", v, false));
+  const proto::Role role = role_text == "conductor" ? proto::Role::conductor : proto::Role::viewer;
+  const std::string token = m.query.get("token").value_or("");
+  if (auto denied = check_access(service_, req, role == proto::Role::conductor, token)) {
+    denied->keep_alive(false);
+    return send(std::move(*denied));
+  }
+  auto room = service_.rooms.get(m.id);
+  if (!room) return send(problem(404, "Not Found", "no room " + m.id, v, false));
+  log(101, 0);
+  handed_over_ = true;
+  stream_.expires_never();
+  std::make_shared<ws::Session>(stream_.release_socket(), service_, std::move(room), role, remote_)
+      ->run(parser_->release());
+}
+
+void Session::send(Response res) {
+  if (draining_) res.keep_alive(false);
+  if (service_.draining) res.keep_alive(false);
+  const unsigned status = res.result_int();
+  service_.metrics.http_requests++;
+  if (status >= 400) service_.metrics.http_errors++;
+  log(status, res.body().size());
+  response_ = std::make_shared<Response>(std::move(res));
+  const bool keep = response_->keep_alive();
+  stream_.expires_after(kReadTimeout);
+  beast::http::async_write(stream_, *response_,
+                           beast::bind_front_handler(&Session::on_write, shared_from_this(), keep));
+}
+
+void Session::on_write(bool keep_alive, beast::error_code ec, std::size_t) {
+  response_.reset();
+  if (ec) return close();
+  if (!keep_alive) {
+    boost::system::error_code ignored;
+    stream_.socket().shutdown(net::ip::tcp::socket::shutdown_send, ignored);
+    return;
+  }
+  do_read();
+}
+
+void Session::log(unsigned status, std::size_t bytes) const {
+  const auto ms =
+      std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - started_)
+          .count();
+  char when[32];
+  const std::time_t now = std::time(nullptr);
+  std::tm tm{};
+  gmtime_r(&now, &tm);
+  std::strftime(when, sizeof when, "%Y-%m-%dT%H:%M:%SZ", &tm);
+  std::string target = target_.substr(0, 256);
+  // never log the access token
+  for (std::size_t at = target.find("token="); at != std::string::npos;
+       at = target.find("token=", at + 1)) {
+    const std::size_t end = std::min(target.find('&', at), target.size());
+    target.replace(at + 6, end - at - 6, "-");
+  }
+  for (char& c : target)
+    if (static_cast<unsigned char>(c) < 0x20 || c == '"' || c == 0x7f) c = '?';
+  char line[512];
+  std::snprintf(line, sizeof line, "%s %s \"%s %s\" %u %zu %.1fms\n", when, remote_.c_str(),
+                method_.c_str(), target.c_str(), status, bytes, ms);
+  std::fputs(line, stderr);  // one write per line; stderr is unbuffered
+}
+
+}  // namespace server::http

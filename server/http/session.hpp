@@ -1,0 +1,82 @@
+// One HTTP/1.1 connection: read a request, answer it, repeat (keep-alive); a WebSocket upgrade
+// to /ws/rooms/{id} hands the socket to a ws::Session.
+//
+// Threading and lifetime: the socket's executor is the connection's strand; the request's work
+// (server::http::handle) runs on the worker pool and its response is posted back to the strand.
+// shared_from_this keeps the session alive while an operation is pending.
+//
+// Limits: request line + headers kMaxHeaderBytes (431 past it), body kMaxScoreBody for
+// POST/PUT /api/scores and kMaxOtherBody otherwise (413), kReadTimeout to read a request
+// (the connection is closed), at most kMaxConnections open connections.
+#pragma once
+
+#include <boost/asio/ip/tcp.hpp>
+#include <boost/asio/thread_pool.hpp>
+#include <boost/beast/core.hpp>
+#include <boost/beast/http.hpp>
+
+#include <chrono>
+#include <map>
+#include <memory>
+#include <mutex>
+#include <optional>
+
+#include "server/http/api.hpp"
+#include "server/service.hpp"
+
+namespace server::http {
+
+inline constexpr std::chrono::seconds kReadTimeout{30};
+inline constexpr std::chrono::seconds kBodyTimeout{60};
+inline constexpr std::size_t kMaxConnections = 1024;
+
+class Session;
+
+// The open HTTP connections, so that a drain can end idle keep-alive ones. Thread-safe.
+class Connections {
+ public:
+  bool add(const std::shared_ptr<Session>& s);  // false: too many connections
+  void remove(const Session* s);
+  void drain_all();
+  std::size_t size();
+
+ private:
+  std::mutex mu_;
+  std::map<const Session*, std::weak_ptr<Session>> open_;
+};
+
+class Session : public std::enable_shared_from_this<Session> {
+ public:
+  Session(boost::asio::ip::tcp::socket&& socket, Service& service, boost::asio::thread_pool& work,
+          Connections& connections);
+  ~Session();
+  void run();
+  void drain();  // any thread: finish the current request, then close
+
+ private:
+  void do_read();
+  void on_header(boost::beast::error_code ec, std::size_t bytes);
+  void on_body(boost::beast::error_code ec, std::size_t bytes);
+  void upgrade();
+  void dispatch_request();
+  void send(Response res);
+  void on_write(bool keep_alive, boost::beast::error_code ec, std::size_t bytes);
+  void log(unsigned status, std::size_t bytes) const;
+  void close();
+
+  boost::beast::tcp_stream stream_;
+  boost::beast::flat_buffer buffer_;
+  Service& service_;
+  boost::asio::thread_pool& work_;
+  Connections& connections_;
+  std::optional<boost::beast::http::request_parser<boost::beast::http::string_body>> parser_;
+  std::shared_ptr<Response> response_;
+  std::string remote_;
+  std::string method_, target_;  // of the current request, for the access log
+  std::chrono::steady_clock::time_point started_;
+  bool idle_ = false;         // waiting for the next request
+  bool draining_ = false;     // close after the current request
+  bool handed_over_ = false;  // the socket became a WebSocket
+};
+
+}  // namespace server::http

@@ -1,0 +1,60 @@
+// A room's clock: the server-side playback state of one room (proto::RoomState) and the
+// control messages that change it. Pure: no I/O, no engine, so that it is fuzzed together with
+// proto::parse_control (tests/fuzz/control_message_fuzz.cpp).
+//
+// Contract:
+//  - Times are score seconds (tempo factor 1); `now_us` is CLOCK_REALTIME microseconds. Calls
+//    must pass non-decreasing `now_us` (an earlier one counts as no time elapsed).
+//  - time_at() is within [0, duration] without a loop and within [start of from_bar, end of
+//    to_bar) with one; while playing it advances tempo score-seconds per wall second.
+//  - apply() takes a control that passed proto::check_control against this timeline; it always
+//    increases `seq` by 1 (every control gets a state reply) and rebases `time`/`at_us` to now.
+//  - Not thread-safe: the room calls it on its strand.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "proto/messages.hpp"
+
+namespace server::rooms {
+
+struct Timeline {
+  double duration = 0.0;               // seconds, >= 0
+  std::vector<proto::Bar> bars;        // bar i+1 at index i; never empty
+  std::vector<proto::Dancer> dancers;  // the hello's dancers; never empty
+  double bar_start(int bar) const;     // bar in 1..bars.size()
+  double bar_end(int bar) const;
+};
+
+class Clock {
+ public:
+  // Paused at 0, tempo 1, no loop, no effort override, every dancer chosen.
+  Clock(Timeline t, std::uint64_t now_us);
+
+  const proto::RoomState& state() const { return state_; }
+  const Timeline& timeline() const { return timeline_; }
+  double time_at(std::uint64_t now_us) const;
+
+  struct Applied {
+    bool discontinuity = false;  // the next frame does not continue the previous one
+  };
+  Applied apply(const proto::ControlBody& body, std::uint64_t now_us);
+
+  // Playing past the end without a loop pauses at the end: returns true when that changed the
+  // state (seq + 1), so the room broadcasts it.
+  bool settle(std::uint64_t now_us);
+
+  // Indices into timeline().dancers of the chosen dancers, ascending.
+  std::vector<std::size_t> chosen() const;
+
+ private:
+  void rebase(std::uint64_t now_us);
+  double loop_start() const;
+  double loop_end() const;
+  Timeline timeline_;
+  proto::RoomState state_;
+};
+
+}  // namespace server::rooms

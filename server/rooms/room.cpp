@@ -1,0 +1,186 @@
+#include "server/rooms/room.hpp"
+
+#include <boost/asio/post.hpp>
+
+#include <algorithm>
+
+namespace server::rooms {
+
+namespace net = boost::asio;
+
+namespace {
+std::uint64_t realtime_us() {
+  return static_cast<std::uint64_t>(std::chrono::duration_cast<std::chrono::microseconds>(
+                                        std::chrono::system_clock::now().time_since_epoch())
+                                        .count());
+}
+}  // namespace
+
+Room::Room(net::any_io_executor ex, std::string id, proto::ScoreRef score,
+           std::shared_ptr<const scores::Compiled> compiled, double tick_rate, Metrics& metrics)
+    : strand_(net::make_strand(ex)),
+      timer_(strand_),
+      id_(std::move(id)),
+      score_(std::move(score)),
+      compiled_(std::move(compiled)),
+      tick_rate_(tick_rate),
+      metrics_(metrics),
+      clock_(compiled_->timeline, realtime_us()),
+      sample_(engine::skeleton::kJointCount),
+      created_us_(static_cast<std::int64_t>(realtime_us())) {}
+
+std::uint64_t Room::now_us() const { return realtime_us(); }
+
+void Room::start() {
+  net::post(strand_, [self = shared_from_this()] {
+    self->next_tick_ = std::chrono::steady_clock::now();
+    self->tick();
+  });
+}
+
+void Room::schedule() {
+  const auto period = std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+      std::chrono::duration<double>(1.0 / tick_rate_));
+  next_tick_ += period;
+  const auto now = std::chrono::steady_clock::now();
+  if (next_tick_ + period < now) next_tick_ = now + period;  // fell behind: skip, do not burst
+  timer_.expires_at(next_tick_);
+  timer_.async_wait([self = shared_from_this()](boost::system::error_code ec) {
+    if (!ec && !self->closed_) self->tick();
+  });
+}
+
+void Room::tick() {
+  const auto t0 = std::chrono::steady_clock::now();
+  const std::uint64_t now = now_us();
+  if (clock_.settle(now)) broadcast_state(nullptr, {});
+  const double t = clock_.time_at(now);
+  const proto::RoomState& st = clock_.state();
+  if (st.playing && t < last_time_) discontinuity_ = true;  // loop wrap-around
+
+  // prune members that went away
+  members_.erase(std::remove_if(members_.begin(), members_.end(),
+                                [](const Member& m) { return m.peer.expired(); }),
+                 members_.end());
+  if (!members_.empty()) {
+    const auto chosen = clock_.chosen();
+    rotations_.resize(chosen.size());
+    std::vector<proto::DancerPose> poses(chosen.size());
+    engine::motion::EffortOverride eo;
+    if (st.effort.weight) eo.weight = static_cast<float>(*st.effort.weight);
+    if (st.effort.time) eo.time = static_cast<float>(*st.effort.time);
+    if (st.effort.space) eo.space = static_cast<float>(*st.effort.space);
+    for (std::size_t i = 0; i < chosen.size(); ++i) {
+      glm::vec3 root{0.0f};
+      compiled_->motion.sample(chosen[i], t, eo, sample_, root);
+      for (std::size_t j = 0; j < engine::skeleton::kJointCount; ++j)
+        rotations_[i][j] = {sample_[j].x, sample_[j].y, sample_[j].z, sample_[j].w};
+      poses[i].dancer = static_cast<std::uint8_t>(chosen[i]);
+      poses[i].root = {root.x, root.y, root.z};
+      poses[i].rotations = rotations_[i];
+    }
+    proto::FrameHeader h;
+    h.flags = static_cast<std::uint16_t>((st.playing ? proto::kFlagPlaying : 0) |
+                                         (discontinuity_ ? proto::kFlagDiscontinuity : 0));
+    h.frame_index = frame_index_;
+    h.score_time = t;
+    h.send_time_us = now_us();
+    auto buf =
+        std::make_shared<Buffer>(proto::frame_size(chosen.size(), engine::skeleton::kJointCount));
+    const auto r = proto::encode_frame(h, engine::skeleton::kJointCount, poses, *buf);
+    if (r) {
+      std::shared_ptr<const Buffer> frame = std::move(buf);
+      for (auto& m : members_)
+        if (auto p = m.peer.lock()) p->deliver_frame(frame);
+      discontinuity_ = false;
+    }
+  }
+  ++frame_index_;
+  last_time_ = t;
+  metrics_.observe_tick(
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+  schedule();
+}
+
+void Room::join(std::shared_ptr<Peer> peer, proto::Role role) {
+  net::post(strand_, [self = shared_from_this(), peer = std::move(peer), role] {
+    if (self->closed_) {
+      peer->close_from_room(static_cast<std::uint16_t>(proto::ErrorCode::room_closed),
+                            "room closed");
+      return;
+    }
+    if (self->members_.size() >= kMaxClientsPerRoom) {
+      peer->close_from_room(static_cast<std::uint16_t>(proto::ErrorCode::room_full), "room full");
+      return;
+    }
+    proto::Hello h;
+    h.room = self->id_;
+    h.score = self->score_;
+    h.role = role;
+    h.tick_rate = self->tick_rate_;
+    h.avatar_url = "";
+    h.skeleton = self->compiled_->joints;
+    h.dancers = self->compiled_->timeline.dancers;
+    h.duration = self->compiled_->timeline.duration;
+    h.bars = self->compiled_->timeline.bars;
+    h.state = self->clock_.state();
+    h.state.time = self->clock_.time_at(self->now_us());
+    h.state.at_us = std::max(h.state.at_us, self->now_us());
+    peer->deliver_text(std::make_shared<const std::string>(proto::hello_json(h)));
+    self->members_.push_back({peer, peer.get()});
+    std::lock_guard lock(self->info_mu_);
+    self->info_clients_ = self->members_.size();
+  });
+}
+
+void Room::leave(const Peer* peer) {
+  net::post(strand_, [self = shared_from_this(), peer] {
+    auto& m = self->members_;
+    m.erase(std::remove_if(m.begin(), m.end(), [&](const Member& x) { return x.key == peer; }),
+            m.end());
+    std::lock_guard lock(self->info_mu_);
+    self->info_clients_ = m.size();
+  });
+}
+
+void Room::control(std::shared_ptr<Peer> from, proto::Control c) {
+  net::post(strand_, [self = shared_from_this(), from = std::move(from), c = std::move(c)] {
+    if (self->closed_) return;
+    const auto& tl = self->compiled_->timeline;
+    if (auto err = proto::check_control(c, tl.bars, tl.duration, tl.dancers)) {
+      from->deliver_text(std::make_shared<const std::string>(proto::error_json(*err, c.id)));
+      return;
+    }
+    const auto applied = self->clock_.apply(c.body, self->now_us());
+    if (applied.discontinuity) self->discontinuity_ = true;
+    self->broadcast_state(from.get(), c.id);
+  });
+}
+
+void Room::broadcast_state(const Peer* sender, const proto::ClientId& id) {
+  auto plain = std::make_shared<const std::string>(proto::state_json(clock_.state()));
+  std::shared_ptr<const std::string> reply;
+  if (sender) reply = std::make_shared<const std::string>(proto::state_json(clock_.state(), id));
+  for (auto& m : members_)
+    if (auto p = m.peer.lock()) p->deliver_text(p.get() == sender ? reply : plain);
+}
+
+void Room::close(std::uint16_t code, std::string reason) {
+  net::post(strand_, [self = shared_from_this(), code, reason = std::move(reason)] {
+    if (self->closed_) return;
+    self->closed_ = true;
+    self->timer_.cancel();
+    for (auto& m : self->members_)
+      if (auto p = m.peer.lock()) p->close_from_room(code, reason);
+    self->members_.clear();
+    std::lock_guard lock(self->info_mu_);
+    self->info_clients_ = 0;
+  });
+}
+
+RoomInfo Room::info() const {
+  std::lock_guard lock(info_mu_);
+  return RoomInfo{id_, score_, tick_rate_, info_clients_, created_us_};
+}
+
+}  // namespace server::rooms

@@ -1,0 +1,112 @@
+// A room: one score revision played by one server-side clock, streamed to every member.
+//
+// Threading and lifetime:
+//  - All of a room's state lives on its strand; the public functions post to it and may be
+//    called from any thread. A room is owned by the Registry (shared_ptr) and keeps itself
+//    alive while its timer runs (shared_from_this).
+//  - Members are Peers (the WebSocket sessions), held weakly: a peer that went away is simply
+//    skipped and pruned. Peer methods are called on the room's strand and must not block; the
+//    session posts to its own strand.
+//  - Each tick (1 / tick_rate s, drift-free) the room samples every chosen dancer once, encodes
+//    the frame once, and hands the same immutable buffer to every member: all members get the
+//    same frame_index for a tick (a slow member may skip frames, never get different ones).
+#pragma once
+
+#include <boost/asio/any_io_executor.hpp>
+#include <boost/asio/steady_timer.hpp>
+#include <boost/asio/strand.hpp>
+
+#include <atomic>
+#include <chrono>
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <mutex>
+#include <string>
+#include <vector>
+
+#include "proto/frame.hpp"
+#include "proto/messages.hpp"
+#include "server/metrics.hpp"
+#include "server/rooms/clock.hpp"
+#include "server/scores/compiled.hpp"
+
+namespace server::rooms {
+
+using Buffer = std::vector<std::uint8_t>;
+
+class Peer {
+ public:
+  virtual ~Peer() = default;
+  // JSON text (hello, state, error): must be delivered, in order, never dropped.
+  virtual void deliver_text(std::shared_ptr<const std::string> text) = 0;
+  // A binary frame: may replace an undelivered older frame (latest wins).
+  virtual void deliver_frame(std::shared_ptr<const Buffer> frame) = 0;
+  // The room ends: close the socket with `code` (4100 room_closed, 1001 going away).
+  virtual void close_from_room(std::uint16_t code, std::string reason) = 0;
+};
+
+struct RoomInfo {
+  std::string id;
+  proto::ScoreRef score;
+  double tick_rate = 60.0;
+  std::size_t clients = 0;
+  std::int64_t created_us = 0;
+};
+
+inline constexpr std::size_t kMaxClientsPerRoom = 64;
+
+class Room : public std::enable_shared_from_this<Room> {
+ public:
+  Room(boost::asio::any_io_executor ex, std::string id, proto::ScoreRef score,
+       std::shared_ptr<const scores::Compiled> compiled, double tick_rate, Metrics& metrics);
+
+  void start();  // starts the tick timer
+  // Adds a member: it gets the hello now and frames from the next tick. A full room closes
+  // the peer with 4101.
+  void join(std::shared_ptr<Peer> peer, proto::Role role);
+  void leave(const Peer* peer);
+  // A parsed control message from a conductor: checked against the score, applied, answered
+  // (the sender's state copy carries the message's id; errors go to the sender only).
+  void control(std::shared_ptr<Peer> from, proto::Control c);
+  // Closes every member with `code` and stops ticking.
+  void close(std::uint16_t code, std::string reason);
+
+  RoomInfo info() const;  // any thread
+  const std::string& id() const { return id_; }
+  const std::string& score_id() const { return score_.id; }
+
+ private:
+  struct Member {
+    std::weak_ptr<Peer> peer;
+    const Peer* key;
+  };
+  void schedule();
+  void tick();
+  void broadcast_state(const Peer* sender, const proto::ClientId& id);
+  std::uint64_t now_us() const;
+
+  boost::asio::strand<boost::asio::any_io_executor> strand_;
+  boost::asio::steady_timer timer_;
+  const std::string id_;
+  const proto::ScoreRef score_;
+  const std::shared_ptr<const scores::Compiled> compiled_;
+  const double tick_rate_;
+  Metrics& metrics_;
+  Clock clock_;
+  std::vector<Member> members_;
+  std::uint32_t frame_index_ = 0;
+  bool discontinuity_ = true;  // the first frame
+  double last_time_ = 0.0;
+  bool closed_ = false;
+  std::chrono::steady_clock::time_point next_tick_;
+  std::vector<std::array<proto::Quat, engine::skeleton::kJointCount>>
+      rotations_;  // per chosen dancer, reused each tick
+  std::vector<glm::quat> sample_;
+
+  mutable std::mutex info_mu_;  // guards info_clients_ for info()
+  std::size_t info_clients_ = 0;
+  const std::int64_t created_us_;
+};
+
+}  // namespace server::rooms

@@ -1,0 +1,122 @@
+#include "server/scores/compiled.hpp"
+
+#include <cmath>
+
+#include <nlohmann/json.hpp>
+
+#include "engine/exports/pose_json.hpp"
+#include "engine/score/parser.hpp"
+#include "engine/skeleton/skeleton.hpp"
+
+namespace server::scores {
+
+namespace {
+using namespace engine;
+
+rules::Solver make_solver(const score::Score& s) {
+  return rules::Solver(skeleton::default_dancer(), skeleton::Profile::ballet,
+                       rules::settings_for(s));
+}
+}  // namespace
+
+CompileResult compile(std::string_view text, std::string_view file_name) {
+  CompileResult out;
+  auto parsed = score::parse(text, file_name);
+  if (!parsed.score) {
+    out.errors = std::move(parsed.errors);
+    return out;
+  }
+  auto c = std::make_shared<Compiled>();
+  c->score = std::move(*parsed.score);
+  const score::Score& s = c->score;
+  const rules::Solver solver = make_solver(s);
+  c->keys = rules::solve_key_poses(s, solver);
+  for (const auto& dancer : c->keys)
+    for (const auto& k : dancer)
+      for (const rules::Warning& w : k.pose.warnings) {
+        if (solver.is_error(w)) {
+          score::Diagnostic d;
+          d.file = s.file;
+          d.pos = w.pos;
+          d.message = rules::describe(w);
+          out.errors.push_back(std::move(d));
+        } else {
+          ++c->warnings;
+        }
+      }
+  if (!out.errors.empty()) return out;
+
+  c->motion = motion::Motion::compile(s, solver);
+  c->title = s.header.title;
+  const motion::Timing& timing = c->motion.timing();
+  std::uint32_t bar_count = 1;
+  for (const auto& b : s.bars) bar_count = std::max(bar_count, b.number);
+  for (const auto& f : s.frames) bar_count = std::max(bar_count, f.bar);
+  const double bar_seconds = timing.counts_per_bar * timing.seconds_per_count();
+  for (std::uint32_t b = 1; b <= bar_count; ++b)
+    c->timeline.bars.push_back(proto::Bar{static_cast<int>(b), timing.time_of(b, 1.0), bar_seconds,
+                                          static_cast<int>(timing.counts_per_bar)});
+  c->timeline.duration = c->motion.duration();
+  for (std::size_t d = 0; d < c->motion.dancer_count(); ++d) {
+    const auto& track = c->motion.dancer(d);
+    proto::Dancer pd;
+    pd.id = track.id;
+    pd.name = track.name;
+    for (const auto& k : track.keys) pd.key_times.push_back(k.time);
+    c->timeline.dancers.push_back(std::move(pd));
+  }
+  const skeleton::Skeleton& skel = c->motion.skeleton();
+  for (std::size_t j = 0; j < skeleton::kJointCount; ++j) {
+    const auto id = static_cast<skeleton::JointId>(j);
+    proto::Joint pj;
+    pj.name = std::string(skeleton::name(id));
+    pj.parent = skeleton::parent(id);
+    pj.offset = {skel.offset[j].x, skel.offset[j].y, skel.offset[j].z};
+    c->joints.push_back(std::move(pj));
+  }
+  out.compiled = std::move(c);
+  return out;
+}
+
+std::string Compiled::summary_json() const {
+  nlohmann::json j;
+  j["title"] = title;
+  j["dancers"] = nlohmann::json::array();
+  for (const auto& d : timeline.dancers) j["dancers"].push_back({{"id", d.id}, {"name", d.name}});
+  j["bars"] = timeline.bars.size();
+  j["duration"] = timeline.duration;
+  j["warnings"] = warnings;
+  return j.dump();
+}
+
+std::string Compiled::poses_json() const {
+  // one frame per distinct key time; each lists the dancers with a key pose then
+  const motion::Timing& timing = motion.timing();
+  std::vector<exports::PoseFrame> frames;
+  std::vector<std::size_t> next(keys.size(), 0);
+  for (;;) {
+    double t = INFINITY;
+    for (std::size_t d = 0; d < keys.size(); ++d)
+      if (next[d] < keys[d].size()) {
+        const auto* f = keys[d][next[d]].frame;
+        t = std::min(t, timing.time_of(f->bar, f->count));
+      }
+    if (!std::isfinite(t)) break;
+    exports::PoseFrame pf;
+    pf.time = t;
+    pf.key = true;
+    for (std::size_t d = 0; d < keys.size(); ++d) {
+      if (next[d] >= keys[d].size()) continue;
+      const auto& k = keys[d][next[d]];
+      if (std::abs(timing.time_of(k.frame->bar, k.frame->count) - t) > 1e-9) continue;
+      pf.bar = k.frame->bar;
+      pf.count = k.frame->count;
+      pf.dancers.push_back({score.header.dancers[d].id, &k.pose});
+      ++next[d];
+    }
+    frames.push_back(std::move(pf));
+  }
+  return exports::pose_json(motion.skeleton(), frames, score.file);
+}
+
+}  // namespace server::scores

@@ -1,0 +1,49 @@
+// A score revision compiled for the service: parsed, checked by the rules, solved and compiled
+// into motion once, then shared read-only (shared_ptr<const Compiled>) by rooms and requests.
+//
+// Contract:
+//  - compile() is pure CPU work (no I/O) and may run on any thread; it either returns a Compiled
+//    or every error (parse errors, or the rules' errors: positions no dancer can take), each
+//    with a 1-based line and column.
+//  - A Compiled is immutable after compile(): safe to read from many threads at once.
+#pragma once
+
+#include <memory>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "engine/motion/motion.hpp"
+#include "engine/rules/solver.hpp"
+#include "engine/score/ast.hpp"
+#include "engine/score/diagnostics.hpp"
+#include "proto/messages.hpp"
+#include "server/rooms/clock.hpp"
+
+namespace server::scores {
+
+struct Compiled {
+  engine::score::Score score;
+  std::vector<std::vector<engine::rules::KeyPoseAt>> keys;  // per dancer; frames point into score
+  engine::motion::Motion motion;
+  rooms::Timeline timeline;          // bars and dancers as the hello lists them
+  std::vector<proto::Joint> joints;  // the hello's skeleton
+  std::size_t warnings = 0;          // the rules' corrections (not errors)
+  std::string title;
+
+  // {"title", "dancers": [{"id", "name"}], "bars", "duration", "warnings"}: stored with each
+  // revision and merged into the REST answers.
+  std::string summary_json() const;
+  // The key poses as pose JSON (arabesque.pose/1), like `arabesque pose FILE`.
+  std::string poses_json() const;
+};
+
+struct CompileResult {
+  std::shared_ptr<const Compiled> compiled;       // set on success
+  std::vector<engine::score::Diagnostic> errors;  // set on failure
+};
+
+// `file_name` names the score in diagnostics and is its default title (without extension).
+CompileResult compile(std::string_view text, std::string_view file_name);
+
+}  // namespace server::scores

@@ -1,0 +1,165 @@
+#include "server/server.hpp"
+
+#include <boost/asio/io_context.hpp>
+#include <boost/asio/ip/tcp.hpp>
+#include <boost/asio/signal_set.hpp>
+#include <boost/asio/steady_timer.hpp>
+#include <boost/asio/strand.hpp>
+#include <boost/asio/thread_pool.hpp>
+#include <boost/beast/websocket.hpp>
+
+#include <csignal>
+#include <cstdlib>
+#include <functional>
+#include <iostream>
+#include <thread>
+#include <vector>
+
+#include "server/config.hpp"
+#include "server/http/session.hpp"
+#include "server/service.hpp"
+
+namespace server {
+
+namespace net = boost::asio;
+using tcp = net::ip::tcp;
+
+namespace {
+
+constexpr std::chrono::seconds kDrainTimeout{5};
+constexpr int kWorkerThreads = 2;
+
+class Listener : public std::enable_shared_from_this<Listener> {
+ public:
+  Listener(net::io_context& ioc, Service& s, net::thread_pool& work, http::Connections& c)
+      : ioc_(ioc), acceptor_(net::make_strand(ioc)), service_(s), work_(work), connections_(c) {}
+
+  // Throws boost::system::system_error when the address cannot be bound.
+  tcp::endpoint open(const std::string& host, std::uint16_t port) {
+    tcp::resolver resolver(ioc_);
+    const auto results = resolver.resolve(host, std::to_string(port),
+                                          tcp::resolver::passive | tcp::resolver::numeric_service);
+    boost::system::error_code ec;
+    for (const auto& r : results) {
+      acceptor_.open(r.endpoint().protocol(), ec);
+      if (ec) continue;
+      acceptor_.set_option(net::socket_base::reuse_address(true));
+      acceptor_.bind(r.endpoint(), ec);
+      if (!ec) acceptor_.listen(net::socket_base::max_listen_connections, ec);
+      if (!ec) return acceptor_.local_endpoint();
+      acceptor_.close();
+    }
+    throw boost::system::system_error(ec ? ec : net::error::host_not_found, "bind " + host);
+  }
+
+  void accept() {
+    acceptor_.async_accept(
+        net::make_strand(ioc_),
+        [self = shared_from_this()](boost::system::error_code ec, tcp::socket socket) {
+          if (ec == net::error::operation_aborted || !self->acceptor_.is_open()) return;
+          if (!ec) {
+            auto session = std::make_shared<http::Session>(std::move(socket), self->service_,
+                                                           self->work_, self->connections_);
+            if (self->connections_.add(session)) session->run();
+          }
+          self->accept();
+        });
+  }
+
+  void stop() {
+    net::post(acceptor_.get_executor(), [self = shared_from_this()] {
+      boost::system::error_code ignored;
+      self->acceptor_.close(ignored);
+    });
+  }
+
+ private:
+  net::io_context& ioc_;
+  tcp::acceptor acceptor_;
+  Service& service_;
+  net::thread_pool& work_;
+  http::Connections& connections_;
+};
+
+}  // namespace
+
+int serve(int argc, char** argv, int first) {
+  Config config = parse_config(argc, argv, first, [](const char* n) { return std::getenv(n); });
+  if (config.help) {
+    std::cout << kServeUsage;
+    return 0;
+  }
+  if (!config.error.empty()) {
+    std::cerr << "arabesque serve: " << config.error << "\n" << kServeUsage;
+    return 2;
+  }
+  std::signal(SIGPIPE, SIG_IGN);
+
+  std::unique_ptr<storage::Store> store;
+  try {
+    store = storage::Store::open(config.data_dir, storage::StoreOptions{config.max_db_bytes});
+  } catch (const storage::StoreError& e) {
+    std::cerr << "arabesque serve: cannot open the database in " << config.data_dir << ": "
+              << e.what() << "\n";
+    return 1;
+  }
+
+  net::io_context ioc(config.threads);
+  // signals first, so that a signal during start-up is not lost
+  net::signal_set signals(ioc, SIGINT, SIGTERM);
+  Service service(config, std::move(store), ioc.get_executor());
+  load_bundled(service);
+  net::thread_pool work(kWorkerThreads);
+  http::Connections connections;
+  auto listener = std::make_shared<Listener>(ioc, service, work, connections);
+  tcp::endpoint ep;
+  try {
+    ep = listener->open(config.host, config.port);
+  } catch (const std::exception& e) {
+    std::cerr << "arabesque serve: cannot listen on " << config.host << ":" << config.port << ": "
+              << e.what() << "\n";
+    return 1;
+  }
+  listener->accept();
+  const std::string shown =
+      ep.address().is_v6() ? "[" + ep.address().to_string() + "]" : ep.address().to_string();
+  std::cerr << "arabesque serve: listening on http://" << shown << ":" << ep.port() << " (data "
+            << config.data_dir << (config.token.empty() ? ", no access token" : ", access token")
+            << ")" << std::endl;
+
+  net::steady_timer drain_timer(ioc);
+  std::function<void()> drain_check;
+  signals.async_wait([&](const boost::system::error_code& ec, int sig) {
+    if (ec) return;
+    std::cerr << "arabesque serve: " << (sig == SIGINT ? "SIGINT" : "SIGTERM") << ": draining"
+              << std::endl;
+    service.draining = true;
+    listener->stop();
+    connections.drain_all();
+    service.rooms.close_all(
+        static_cast<std::uint16_t>(boost::beast::websocket::close_code::going_away));
+    // stop once every connection is gone, or after kDrainTimeout whatever remains
+    const auto deadline = std::chrono::steady_clock::now() + kDrainTimeout;
+    std::function<void()> check = [&, deadline] {
+      if ((service.metrics.sockets == 0 && connections.size() == 0) ||
+          std::chrono::steady_clock::now() >= deadline)
+        return ioc.stop();
+      drain_timer.expires_after(std::chrono::milliseconds(20));
+      drain_timer.async_wait([&](const boost::system::error_code& tec) {
+        if (!tec) drain_check();
+      });
+    };
+    drain_check = std::move(check);
+    drain_check();
+  });
+
+  std::vector<std::thread> threads;
+  for (int i = 1; i < config.threads; ++i) threads.emplace_back([&] { ioc.run(); });
+  ioc.run();
+  for (auto& t : threads) t.join();
+  work.join();
+  std::cerr << "arabesque serve: stopped" << std::endl;
+  return 0;
+}
+
+}  // namespace server

@@ -1,0 +1,65 @@
+// The state the service's parts share: settings, storage, rooms, metrics and a cache of
+// compiled score revisions. Owned by server::run() for the whole life of the process;
+// everything here is thread-safe.
+#pragma once
+
+#include <boost/asio/any_io_executor.hpp>
+
+#include <atomic>
+#include <list>
+#include <memory>
+#include <mutex>
+#include <optional>
+#include <string>
+
+#include "server/config.hpp"
+#include "server/metrics.hpp"
+#include "server/rooms/registry.hpp"
+#include "server/scores/compiled.hpp"
+#include "server/storage/store.hpp"
+
+namespace server {
+
+// The most recently used compiled revisions, by (score id, revision).
+class CompiledCache {
+ public:
+  static constexpr std::size_t kCapacity = 16;
+  std::shared_ptr<const scores::Compiled> find(const std::string& id, int revision);
+  void put(const std::string& id, int revision, std::shared_ptr<const scores::Compiled> c);
+  void forget(const std::string& id);
+
+ private:
+  struct Entry {
+    std::string id;
+    int revision;
+    std::shared_ptr<const scores::Compiled> compiled;
+  };
+  std::mutex mu_;
+  std::list<Entry> entries_;  // most recent first
+};
+
+struct Service {
+  Service(Config c, std::unique_ptr<storage::Store> s, boost::asio::any_io_executor ex)
+      : config(std::move(c)), store(std::move(s)), executor(std::move(ex)), rooms(metrics) {}
+  const Config config;
+  const std::unique_ptr<storage::Store> store;
+  const boost::asio::any_io_executor executor;  // rooms' timers and strands run here
+  Metrics metrics;
+  rooms::Registry rooms;
+  CompiledCache cache;
+  std::atomic<bool> draining{false};
+
+  // A revision's compiled form (from the cache, or compiled now from the stored text).
+  // nullptr when the stored text no longer compiles (an engine change); throws StoreError.
+  std::shared_ptr<const scores::Compiled> compiled(const storage::Revision& r);
+};
+
+// Random ids: "s-" / "r-" + 12 lowercase hex digits.
+std::string new_id(const char* prefix);
+
+// Loads the bundled example scores (`config.bundled_dir`/*.bmn) into the store as scores
+// "ex-<file stem>"; an invalid file is skipped with a log line on stderr. A file whose text
+// differs from the stored latest revision becomes a new revision.
+void load_bundled(Service& s);
+
+}  // namespace server

@@ -1,0 +1,80 @@
+// Durable storage of scores and their revisions: one SQLite database (WAL journal,
+// synchronous=FULL), so that a call that returned has been committed to disk and survives a
+// crash or `kill -9` of the process.
+//
+// Contract:
+//  - Every write is one transaction: it is either wholly stored or not at all.
+//  - Failures throw StoreError: `full` (the disk or the quota is full: HTTP 507) or
+//    `unavailable` (any other database failure: HTTP 503). Nothing is half-stored then.
+//  - Thread-safe: calls are serialized by an internal mutex (one connection).
+//  - Revisions are numbered 1, 2, ... per score; old revisions stay readable until the score is
+//    deleted, which removes all of them.
+#pragma once
+
+#include <cstdint>
+#include <filesystem>
+#include <memory>
+#include <mutex>
+#include <optional>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+struct sqlite3;
+
+namespace server::storage {
+
+class StoreError : public std::runtime_error {
+ public:
+  enum class Kind { full, unavailable };
+  StoreError(Kind k, const std::string& what) : std::runtime_error(what), kind_(k) {}
+  Kind kind() const noexcept { return kind_; }
+
+ private:
+  Kind kind_;
+};
+
+struct Revision {
+  std::string id;               // score id
+  int revision = 1;             // this revision's number, >= 1
+  int latest = 1;               // the score's newest revision number
+  std::int64_t created_us = 0;  // CLOCK_REALTIME of the commit, microseconds since the epoch
+  std::string title;
+  std::string summary;  // JSON object written by the service (title, dancers, bars, ...)
+  std::string text;     // the BMN source; empty in list()
+};
+
+struct StoreOptions {
+  std::uint64_t max_bytes = 0;  // quota of the database file; 0: none
+};
+
+class Store {
+ public:
+  // Opens (creating if needed) `dir`/arabesque.db. Throws StoreError.
+  static std::unique_ptr<Store> open(const std::filesystem::path& dir, StoreOptions o = {});
+  ~Store();
+  Store(const Store&) = delete;
+  Store& operator=(const Store&) = delete;
+
+  // Inserts a new score `id` with revision 1. Throws StoreError (also if `id` exists).
+  Revision create(const std::string& id, const std::string& title, const std::string& summary,
+                  const std::string& text);
+  // Appends a revision; nullopt when the score does not exist.
+  std::optional<Revision> add_revision(const std::string& id, const std::string& title,
+                                       const std::string& summary, const std::string& text);
+  // The latest revision, or revision `revision`; nullopt when absent.
+  std::optional<Revision> get(const std::string& id, std::optional<int> revision = {});
+  // The latest revision of every score (without text), oldest score first.
+  std::vector<Revision> list();
+  // Removes the score and all its revisions; false when it did not exist.
+  bool remove(const std::string& id);
+  // True when the database answers a trivial query.
+  bool healthy();
+
+ private:
+  explicit Store(sqlite3* db);
+  sqlite3* db_;
+  std::mutex mu_;
+};
+
+}  // namespace server::storage

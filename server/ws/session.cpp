@@ -1,0 +1,218 @@
+#include "server/ws/session.hpp"
+
+#include <boost/asio/post.hpp>
+
+#include <iostream>
+
+namespace server::ws {
+
+namespace beast = boost::beast;
+namespace websocket = beast::websocket;
+namespace net = boost::asio;
+
+Session::Session(net::ip::tcp::socket&& socket, Service& service, std::shared_ptr<rooms::Room> room,
+                 proto::Role role, std::string remote)
+    : ws_(std::move(socket)),
+      service_(service),
+      room_(std::move(room)),
+      role_(role),
+      remote_(std::move(remote)),
+      close_timer_(ws_.get_executor()),
+      refilled_(std::chrono::steady_clock::now()) {}
+
+Session::~Session() {
+  if (accepted_) service_.metrics.sockets--;
+  if (joined_) room_->leave(this);
+  service_.metrics.queued_bytes -= static_cast<std::int64_t>(queued_bytes_);
+}
+
+void Session::run(beast::http::request<beast::http::string_body> req) {
+  boost::system::error_code ignored;
+  beast::get_lowest_layer(ws_).socket().set_option(
+      net::socket_base::send_buffer_size(kSendBufferBytes), ignored);
+  beast::get_lowest_layer(ws_).socket().set_option(net::ip::tcp::no_delay(true), ignored);
+  beast::get_lowest_layer(ws_).expires_never();  // the websocket timeouts take over
+  ws_.set_option(websocket::stream_base::timeout{kHandshakeTimeout, kIdleTimeout, true});
+  ws_.set_option(websocket::stream_base::decorator(
+      [](websocket::response_type& res) { res.set(beast::http::field::server, "arabesque/0.1"); }));
+  ws_.read_message_max(proto::kMaxControlBytes);
+  ws_.auto_fragment(false);
+  ws_.async_accept(req, beast::bind_front_handler(&Session::on_accept, shared_from_this()));
+}
+
+void Session::on_accept(beast::error_code ec) {
+  if (ec) return fail(ec, "accept");
+  accepted_ = true;
+  service_.metrics.sockets++;
+  joined_ = true;
+  room_->join(shared_from_this(), role_);
+  do_read();
+}
+
+void Session::do_read() {
+  ws_.async_read(buffer_, beast::bind_front_handler(&Session::on_read, shared_from_this()));
+}
+
+void Session::on_read(beast::error_code ec, std::size_t bytes) {
+  if (ec) {
+    close_timer_.cancel();
+    return fail(ec, "read");
+  }
+  if (!ws_.got_text()) {
+    buffer_.consume(bytes);
+    close_with(static_cast<std::uint16_t>(websocket::close_code::policy_error),
+               "binary messages are not allowed");
+  } else {
+    std::string text = beast::buffers_to_string(buffer_.data());
+    buffer_.consume(bytes);
+    on_text(std::move(text));
+  }
+  do_read();
+}
+
+void Session::on_text(std::string text) {
+  if (closing_) return;
+  service_.metrics.control_messages++;
+  const auto now = std::chrono::steady_clock::now();
+  tokens_ =
+      std::min(kRateBurst,
+               tokens_ + kRatePerSecond * std::chrono::duration<double>(now - refilled_).count());
+  refilled_ = now;
+  proto::ParseResult parsed = proto::parse_control(text);
+  auto error = [&](proto::ErrorCode code, std::string message) {
+    enqueue(Item{std::make_shared<const std::string>(
+                     proto::error_json(proto::Error{code, std::move(message)}, parsed.id)),
+                 nullptr});
+  };
+  if (tokens_ < 1.0) {
+    if (++rate_limited_in_a_row_ > kMaxRateLimited)
+      return close_with(static_cast<std::uint16_t>(websocket::close_code::policy_error),
+                        "too many messages");
+    return error(proto::ErrorCode::rate_limited, "too many messages; this one was dropped");
+  }
+  tokens_ -= 1.0;
+  rate_limited_in_a_row_ = 0;
+  if (!parsed) {
+    enqueue(Item{std::make_shared<const std::string>(proto::error_json(parsed.error, parsed.id)),
+                 nullptr});
+    return;
+  }
+  if (role_ != proto::Role::conductor)
+    return error(
+        proto::ErrorCode::not_conductor,
+        "only the conductor can " + std::string(proto::control_type(parsed.control->body)));
+  room_->control(shared_from_this(), std::move(*parsed.control));
+}
+
+void Session::deliver_text(std::shared_ptr<const std::string> text) {
+  net::post(ws_.get_executor(), [self = shared_from_this(), text = std::move(text)]() mutable {
+    self->enqueue(Item{std::move(text), nullptr});
+  });
+}
+
+void Session::deliver_frame(std::shared_ptr<const rooms::Buffer> frame) {
+  net::post(ws_.get_executor(), [self = shared_from_this(), frame = std::move(frame)]() mutable {
+    self->enqueue(Item{nullptr, std::move(frame)});
+  });
+}
+
+void Session::close_from_room(std::uint16_t code, std::string reason) {
+  net::post(ws_.get_executor(), [self = shared_from_this(), code, reason = std::move(reason)] {
+    self->close_with(code, reason);
+  });
+}
+
+void Session::enqueue(Item item) {
+  if (closing_ || !accepted_) return;
+  const auto now = std::chrono::steady_clock::now();
+  if (in_flight_ && now - write_started_ > kWriteStall) {
+    service_.metrics.too_slow_closes++;
+    return close_with(static_cast<std::uint16_t>(proto::ErrorCode::too_slow),
+                      "not reading fast enough");
+  }
+  if (item.frame) {
+    for (auto it = queue_.begin(); it != queue_.end(); ++it)
+      if (it->frame) {
+        queued_bytes_ -= it->size();
+        service_.metrics.queued_bytes -= static_cast<std::int64_t>(it->size());
+        service_.metrics.frames_dropped++;
+        queue_.erase(it);
+        break;
+      }
+  } else {
+    queued_text_ += item.size();
+    if (queued_text_ > kMaxQueuedText) {
+      service_.metrics.too_slow_closes++;
+      return close_with(static_cast<std::uint16_t>(proto::ErrorCode::too_slow),
+                        "not reading fast enough");
+    }
+  }
+  queued_bytes_ += item.size();
+  service_.metrics.queued_bytes += static_cast<std::int64_t>(item.size());
+  queue_.push_back(std::move(item));
+  do_write();
+}
+
+void Session::do_write() {
+  if (in_flight_ || queue_.empty() || closing_) return;
+  in_flight_ = std::move(queue_.front());
+  queue_.pop_front();
+  write_started_ = std::chrono::steady_clock::now();
+  ws_.text(static_cast<bool>(in_flight_->text));
+  const net::const_buffer b =
+      in_flight_->text ? net::buffer(*in_flight_->text) : net::buffer(*in_flight_->frame);
+  ws_.async_write(b, beast::bind_front_handler(&Session::on_write, shared_from_this()));
+}
+
+void Session::on_write(beast::error_code ec, std::size_t bytes) {
+  const std::size_t size = in_flight_->size();
+  queued_bytes_ -= size;
+  service_.metrics.queued_bytes -= static_cast<std::int64_t>(size);
+  if (in_flight_->text) {
+    queued_text_ -= size;
+  } else if (!ec) {
+    service_.metrics.frames_sent++;
+  }
+  if (!ec) service_.metrics.bytes_sent += static_cast<std::int64_t>(bytes);
+  in_flight_.reset();
+  if (ec) return fail(ec, "write");
+  do_write();
+}
+
+void Session::close_with(std::uint16_t code, std::string reason) {
+  if (closing_ || !accepted_) return;
+  closing_ = true;
+  for (const auto& item : queue_) {
+    queued_bytes_ -= item.size();
+    service_.metrics.queued_bytes -= static_cast<std::int64_t>(item.size());
+    if (item.text) queued_text_ -= item.size();
+  }
+  queue_.clear();
+  if (joined_) {
+    room_->leave(this);
+    joined_ = false;
+  }
+  ws_.async_close(websocket::close_reason(static_cast<websocket::close_code>(code), reason),
+                  [self = shared_from_this()](beast::error_code ec) {
+                    if (ec) self->fail(ec, "close");
+                  });
+  close_timer_.expires_after(kCloseTimeout);
+  close_timer_.async_wait([self = shared_from_this()](beast::error_code ec) {
+    if (ec) return;  // cancelled: the close completed
+    boost::system::error_code ignored;
+    beast::get_lowest_layer(self->ws_).socket().shutdown(net::socket_base::shutdown_both, ignored);
+    beast::get_lowest_layer(self->ws_).socket().close(ignored);
+  });
+}
+
+void Session::fail(beast::error_code ec, const char* what) {
+  if (ec == net::error::operation_aborted || ec == websocket::error::closed ||
+      ec == beast::error::timeout || ec == net::error::eof || ec == net::error::connection_reset ||
+      ec == net::error::broken_pipe)
+    return;
+  // protocol violations by the peer (too big, bad UTF-8, ...) are answered by Beast with the
+  // matching close code; they are the peer's problem, logged once here
+  std::cerr << "ws " << remote_ << " " << what << ": " << ec.message() << "\n";
+}
+
+}  // namespace server::ws

@@ -1,0 +1,32 @@
+# Tests of the rehearsal service (server/): unit tests of the pure parts, and the real
+# `arabesque serve` on an ephemeral loopback port driven by two independent clients (C++ Beast
+# here, Node `ws` in js/). Labels: `server`; `long` for the tests over ~5 s.
+find_package(Boost 1.81 REQUIRED)
+find_package(Threads REQUIRED)
+add_library(server_test_support STATIC support/harness.cpp)
+target_include_directories(server_test_support PUBLIC ${PROJECT_SOURCE_DIR})
+target_compile_definitions(server_test_support PUBLIC ARABESQUE_BIN="$<TARGET_FILE:arabesque>")
+target_link_libraries(server_test_support PUBLIC Boost::headers Threads::Threads
+                                                 nlohmann_json::nlohmann_json)
+add_dependencies(server_test_support arabesque)
+
+arabesque_test(server_router_test http/router_test.cpp LIBS server_routing nlohmann_json::nlohmann_json LABELS server)
+arabesque_test(server_clock_test rooms/clock_test.cpp LIBS server_room_clock LABELS server)
+arabesque_test(server_config_test config_test.cpp LIBS server_service LABELS server)
+arabesque_test(server_store_test storage/store_test.cpp LIBS server_service LABELS server)
+arabesque_test(server_api_test http/api_test.cpp LIBS server_test_support server_service LABELS server)
+arabesque_test(server_ws_test ws/session_test.cpp LIBS server_test_support server_service LABELS server)
+
+# The Node client (npm `ws`) and the OpenAPI check (@apidevtools/swagger-parser); needs
+# `npm ci` in tests/server (scripts/setup.sh does it).
+find_program(NODE_EXECUTABLE node)
+if(NODE_EXECUTABLE)
+  foreach(js rooms openapi)
+    add_test(NAME server_js_${js}
+             COMMAND ${NODE_EXECUTABLE} --test ${CMAKE_CURRENT_SOURCE_DIR}/js/${js}.test.mjs
+             WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+    set_tests_properties(server_js_${js} PROPERTIES
+      ENVIRONMENT "ARABESQUE_BIN=$<TARGET_FILE:arabesque>"
+      LABELS "server;node" TIMEOUT 120)
+  endforeach()
+endif()

@@ -1,0 +1,72 @@
+#include "server/config.hpp"
+
+#include <gtest/gtest.h>
+
+#include <map>
+
+namespace server {
+namespace {
+
+Config parse(std::vector<std::string> args, std::map<std::string, std::string> env = {}) {
+  std::vector<char*> argv;
+  static std::string prog = "arabesque", cmd = "serve";
+  argv.push_back(prog.data());
+  argv.push_back(cmd.data());
+  for (auto& a : args) argv.push_back(a.data());
+  return parse_config(static_cast<int>(argv.size()), argv.data(), 2, [&](const char* n) {
+    auto it = env.find(n);
+    return it == env.end() ? static_cast<const char*>(nullptr) : it->second.c_str();
+  });
+}
+
+TEST(Config, Defaults) {
+  const Config c = parse({}, {{"HOME", "/home/x"}});
+  EXPECT_EQ(c.error, "");
+  EXPECT_EQ(c.host, "127.0.0.1");
+  EXPECT_EQ(c.port, 8080);
+  EXPECT_EQ(c.tick_hz, 60.0);
+  EXPECT_EQ(c.data_dir, "/home/x/.local/share/arabesque");
+  EXPECT_TRUE(c.token.empty());
+  EXPECT_TRUE(c.origins.empty());
+  EXPECT_EQ(parse({}, {{"XDG_DATA_HOME", "/xdg"}}).data_dir, "/xdg/arabesque");
+  EXPECT_EQ(parse({}).data_dir, "data");
+}
+
+TEST(Config, FlagsWinOverEnvironment) {
+  const Config c = parse({"--port", "9000", "--tick-hz=30", "--origin", "http://a", "--origin",
+                          "http://b", "--token", "t"},
+                         {{"ARABESQUE_PORT", "7000"},
+                          {"ARABESQUE_HOST", "127.0.0.2"},
+                          {"ARABESQUE_ORIGIN", "http://c,http://d"}});
+  EXPECT_EQ(c.error, "");
+  EXPECT_EQ(c.port, 9000);
+  EXPECT_EQ(c.host, "127.0.0.2");
+  EXPECT_EQ(c.tick_hz, 30.0);
+  EXPECT_EQ(c.origins, (std::vector<std::string>{"http://a", "http://b"}));
+  EXPECT_EQ(c.token, "t");
+  EXPECT_EQ(parse({}, {{"ARABESQUE_ORIGIN", "http://c,http://d"}}).origins.size(), 2u);
+}
+
+TEST(Config, BadValuesAreUsageErrors) {
+  EXPECT_NE(parse({"--tick-hz", "5"}).error, "");
+  EXPECT_NE(parse({"--tick-hz", "121"}).error, "");
+  EXPECT_NE(parse({"--tick-hz", "nan"}).error, "");
+  EXPECT_NE(parse({"--port", "70000"}).error, "");
+  EXPECT_NE(parse({"--port", "1.5"}).error, "");
+  EXPECT_NE(parse({"--port"}).error, "");
+  EXPECT_NE(parse({"--bogus"}).error, "");
+  EXPECT_NE(parse({}, {{"ARABESQUE_TICK_HZ", "1000"}}).error, "");
+  EXPECT_TRUE(parse({"--help"}).help);
+}
+
+TEST(Config, NonLoopbackNeedsATokenUnlessDisabled) {
+  EXPECT_NE(parse({"--host", "0.0.0.0"}).error, "");
+  EXPECT_EQ(parse({"--host", "0.0.0.0", "--token", "x"}).error, "");
+  EXPECT_EQ(parse({"--host", "0.0.0.0", "--no-token"}).error, "");
+  EXPECT_EQ(parse({"--host", "0.0.0.0"}, {{"ARABESQUE_NO_TOKEN", "1"}}).error, "");
+  EXPECT_EQ(parse({"--host", "localhost"}).error, "");
+  EXPECT_EQ(parse({"--host", "::1"}).error, "");
+}
+
+}  // namespace
+}  // namespace server

@@ -1,0 +1,61 @@
+// server/http/openapi.json is a valid OpenAPI 3 document, and it is true: every operation in
+// it is answered by the real server with one of its documented statuses. (That every route the
+// router answers is in the document is checked by tests/server/http/router_test.cpp.)
+import { test, before, after } from 'node:test';
+import assert from 'node:assert/strict';
+import { readFileSync } from 'node:fs';
+import SwaggerParser from '@apidevtools/swagger-parser';
+import { startServer, createRoom, SAMPLE_SCORE } from './server.mjs';
+
+const DOC_PATH = new URL('../../../server/http/openapi.json', import.meta.url);
+let server;
+before(async () => { server = await startServer(); });
+after(async () => { await server.stop(); });
+
+test('the document validates as OpenAPI 3', async () => {
+  const doc = JSON.parse(readFileSync(DOC_PATH, 'utf8'));
+  const api = await SwaggerParser.validate(doc);
+  assert.match(api.openapi, /^3\./);
+});
+
+test('the server serves the same document', async () => {
+  const served = await (await fetch(`${server.base}/api/openapi.json`)).text();
+  assert.equal(served, readFileSync(DOC_PATH, 'utf8'));
+});
+
+test('every documented operation is answered with a documented status', async () => {
+  const doc = JSON.parse(readFileSync(DOC_PATH, 'utf8'));
+  const methods = ['get', 'put', 'post', 'delete', 'patch', 'head', 'options'];
+  let operations = 0;
+  for (const [path, item] of Object.entries(doc.paths)) {
+    for (const method of methods) {
+      const op = item[method];
+      if (!op) continue;
+      // fresh resources for each operation, so that a DELETE does not spoil the next one
+      const { score, room } = await createRoom(server.base);
+      const url = path.replace('{id}', path.includes('/rooms/') ? room.id : score.id);
+      const init = { method: method.toUpperCase(), headers: {} };
+      const content = op.requestBody && Object.keys(op.requestBody.content)[0];
+      if (content === 'text/plain') init.body = SAMPLE_SCORE;
+      if (content === 'application/json') init.body = JSON.stringify({ score_id: score.id });
+      if (content) init.headers['content-type'] = content;
+      const res = await fetch(`${server.base}${url}`, init);
+      const documented = Object.keys(op.responses);
+      assert.ok(documented.includes(String(res.status)),
+        `${method.toUpperCase()} ${url}: ${res.status} is not documented (${documented})`);
+      assert.ok(res.status < 400 || res.status === 426 || res.status === 501,
+        `${method.toUpperCase()} ${url} with valid input: ${res.status}`);
+      if (res.status >= 400) {
+        assert.equal(res.headers.get('content-type'), 'application/problem+json');
+      }
+      operations++;
+    }
+  }
+  assert.ok(operations >= 17);
+});
+
+test('an undocumented path is a 404 problem', async () => {
+  const res = await fetch(`${server.base}/api/undocumented`);
+  assert.equal(res.status, 404);
+  assert.equal(res.headers.get('content-type'), 'application/problem+json');
+});

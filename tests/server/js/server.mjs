@@ -1,0 +1,74 @@
+// Starts the real `arabesque serve` ($ARABESQUE_BIN) on an ephemeral loopback port with a fresh
+// data folder, for the Node tests. Resolves to {port, base, stop()}.
+import { spawn } from 'node:child_process';
+import { mkdtempSync, rmSync } from 'node:fs';
+import { tmpdir } from 'node:os';
+import { join } from 'node:path';
+
+export const SAMPLE_SCORE = `bmn 1
+title "Node duet"
+tempo 120 bpm
+meter 3/4
+dancer A "Odette"
+dancer B "Siegfried"
+bar 1
+frame A at 1
+  arms fifth-en-bas
+frame B at 1
+  arms second
+frame A at 3
+  arms fifth-en-avant
+bar 2
+frame A at 3
+  arms fifth-en-haut
+frame B at 2
+  arms fifth-en-haut
+`;
+
+export async function startServer(extra = []) {
+  const bin = process.env.ARABESQUE_BIN;
+  if (!bin) throw new Error('set ARABESQUE_BIN to the arabesque program');
+  const dir = mkdtempSync(join(tmpdir(), 'arabesque-node-'));
+  const empty = mkdtempSync(join(tmpdir(), 'arabesque-node-empty-'));
+  const child = spawn(bin, ['serve', '--host', '127.0.0.1', '--port', '0', '--data', dir,
+    '--bundled', empty, '--web', empty, ...extra], { stdio: ['ignore', 'ignore', 'pipe'] });
+  let log = '';
+  const port = await new Promise((resolve, reject) => {
+    const timer = setTimeout(() => reject(new Error(`no start-up line:\n${log}`)), 20000);
+    child.stderr.on('data', (chunk) => {
+      log += chunk;
+      const m = /listening on http:\/\/127\.0\.0\.1:(\d+)/.exec(log);
+      if (m) {
+        clearTimeout(timer);
+        resolve(Number(m[1]));
+      }
+    });
+    child.on('exit', (code) => reject(new Error(`exited ${code}:\n${log}`)));
+  });
+  const base = `http://127.0.0.1:${port}`;
+  return {
+    port,
+    base,
+    log: () => log,
+    async stop() {
+      const exited = new Promise((resolve) => child.on('exit', (code) => resolve(code)));
+      child.kill('SIGTERM');
+      const code = await exited;
+      rmSync(dir, { recursive: true, force: true });
+      rmSync(empty, { recursive: true, force: true });
+      return code;
+    },
+  };
+}
+
+export async function createRoom(base, tickRate = 60) {
+  const s = await fetch(`${base}/api/scores`, {
+    method: 'POST', headers: { 'content-type': 'text/plain' }, body: SAMPLE_SCORE });
+  if (s.status !== 201) throw new Error(`POST /api/scores: ${s.status} ${await s.text()}`);
+  const score = await s.json();
+  const r = await fetch(`${base}/api/rooms`, {
+    method: 'POST', headers: { 'content-type': 'application/json' },
+    body: JSON.stringify({ score_id: score.id, tick_rate: tickRate }) });
+  if (r.status !== 201) throw new Error(`POST /api/rooms: ${r.status}`);
+  return { score, room: await r.json() };
+}

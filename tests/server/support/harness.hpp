@@ -1,0 +1,117 @@
+// Test harness for the rehearsal service: the real `arabesque serve` in a child process on an
+// ephemeral loopback port, with its own data folder, and small blocking HTTP and WebSocket
+// clients (Boost.Beast) with timeouts.
+#pragma once
+
+#include <sys/types.h>
+
+#include <boost/asio/io_context.hpp>
+#include <boost/asio/ip/tcp.hpp>
+#include <boost/beast/core.hpp>
+#include <boost/beast/http.hpp>
+#include <boost/beast/websocket.hpp>
+
+#include <chrono>
+#include <map>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace test_server {
+
+// A fresh empty folder under $TMPDIR, removed by the destructor.
+class TempDir {
+ public:
+  TempDir();
+  ~TempDir();
+  TempDir(const TempDir&) = delete;
+  TempDir& operator=(const TempDir&) = delete;
+  const std::string& path() const { return path_; }
+
+ private:
+  std::string path_;
+};
+
+class ServerProcess {
+ public:
+  // Starts `arabesque serve --host 127.0.0.1 --port 0 --data DATA --bundled BUNDLED` plus
+  // `extra`; waits (up to 20 s) for the "listening on" line. An empty `bundled` gives an empty
+  // folder. The process is killed (SIGKILL) by the destructor if still running.
+  ServerProcess(const std::string& data_dir, std::vector<std::string> extra = {},
+                std::string bundled = {});
+  ~ServerProcess();
+  ServerProcess(const ServerProcess&) = delete;
+  ServerProcess& operator=(const ServerProcess&) = delete;
+
+  unsigned short port() const { return port_; }
+  pid_t pid() const { return pid_; }
+  // Sends `sig` and waits (up to `wait`) for the exit; returns the exit status (128 + signal
+  // when killed by one), or -1 when it did not exit in time.
+  int stop(int sig, std::chrono::milliseconds wait = std::chrono::milliseconds(10000));
+  std::string log() const;  // everything the server wrote on stderr so far
+  long rss_kib() const;     // resident memory of the server, KiB (from /proc)
+
+ private:
+  pid_t pid_ = -1;
+  unsigned short port_ = 0;
+  std::string log_path_;
+  TempDir empty_;  // the default bundled folder
+};
+
+struct HttpResult {
+  unsigned status = 0;
+  std::string body;
+  std::map<std::string, std::string> headers;  // lower-case names
+  std::string header(const std::string& lower_name) const;
+};
+
+// One request on a fresh connection. Throws on connection errors and after `timeout`.
+HttpResult http(unsigned short port, const std::string& method, const std::string& target,
+                const std::string& body = {}, const std::string& content_type = {},
+                const std::map<std::string, std::string>& headers = {},
+                std::chrono::milliseconds timeout = std::chrono::milliseconds(20000));
+
+// Sends raw bytes and returns everything read until the server closes or `timeout`.
+std::string raw_exchange(unsigned short port, const std::string& bytes,
+                         std::chrono::milliseconds timeout = std::chrono::milliseconds(5000));
+
+// A blocking WebSocket client with timeouts.
+class WsClient {
+ public:
+  struct Message {
+    bool text = false;
+    std::string data;
+  };
+  // Connects and upgrades; on an HTTP refusal `status` holds it and open() is false.
+  WsClient(unsigned short port, const std::string& target,
+           const std::map<std::string, std::string>& headers = {}, int recv_buffer = 0);
+  bool open() const { return open_; }
+  unsigned refused_status() const { return refused_status_; }
+
+  // The next message, or nullopt after `timeout` or when the connection closed (then
+  // close_code() is set).
+  std::optional<Message> read(std::chrono::milliseconds timeout = std::chrono::milliseconds(5000));
+  // The next text message whose "type" equals `type` (frames and others skipped).
+  std::optional<std::string> read_type(
+      const std::string& type, std::chrono::milliseconds timeout = std::chrono::milliseconds(5000));
+  void send_text(const std::string& text);
+  void send_binary(const std::string& bytes);
+  // Reads until the server closes; returns its close code (0: no close frame / timeout).
+  int wait_close(std::chrono::milliseconds timeout = std::chrono::milliseconds(5000));
+  int close_code() const { return close_code_; }
+  void close();
+
+ private:
+  boost::asio::io_context ioc_;
+  boost::beast::websocket::stream<boost::beast::tcp_stream> ws_;
+  boost::beast::flat_buffer buffer_;
+  bool open_ = false;
+  unsigned refused_status_ = 0;
+  int close_code_ = 0;
+};
+
+// The BMN text of a small valid score (two dancers A and B, 3/4, a few bars).
+std::string sample_score();
+std::string json_field(const std::string& json, const std::string& key);  // top-level string
+
+}  // namespace test_server

@@ -1,0 +1,402 @@
+// Room WebSockets of the real `arabesque serve` (server/ws/session.hpp, server/rooms/room.hpp):
+// the hello, frames at the tick rate that decode to Motion::sample, control from the conductor
+// reaching every viewer within a tick, and bad peers.
+#include "server/ws/session.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <thread>
+
+#include <nlohmann/json.hpp>
+
+#include "proto/frame.hpp"
+#include "server/scores/compiled.hpp"
+#include "tests/server/support/harness.hpp"
+
+namespace {
+
+using json = nlohmann::json;
+using namespace test_server;
+using namespace std::chrono_literals;
+
+struct Room {
+  std::string score, room;
+};
+
+Room make_room(unsigned short port, double tick = 60) {
+  const auto s = http(port, "POST", "/api/scores", sample_score(), "text/plain");
+  const std::string sid = json::parse(s.body).at("id");
+  const auto r = http(port, "POST", "/api/rooms",
+                      json{{"score_id", sid}, {"tick_rate", tick}}.dump(), "application/json");
+  return {sid, json::parse(r.body).at("id")};
+}
+
+proto::FrameView decode(const WsClient::Message& m) {
+  const auto r = proto::decode_frame(
+      {reinterpret_cast<const std::uint8_t*>(m.data.data()), m.data.size()}, 51);
+  EXPECT_TRUE(r) << proto::to_string(r.error);
+  return r.frame;
+}
+
+// The next binary frame (JSON messages are appended to `texts`).
+std::optional<WsClient::Message> next_frame(WsClient& c, std::vector<json>* texts = nullptr,
+                                            std::chrono::milliseconds timeout = 3000ms) {
+  const auto deadline = std::chrono::steady_clock::now() + timeout;
+  while (std::chrono::steady_clock::now() < deadline) {
+    auto m = c.read(std::chrono::duration_cast<std::chrono::milliseconds>(
+        deadline - std::chrono::steady_clock::now()));
+    if (!m) return std::nullopt;
+    if (!m->text) return m;
+    if (texts) texts->push_back(json::parse(m->data));
+  }
+  return std::nullopt;
+}
+
+class Ws : public ::testing::Test {
+ protected:
+  TempDir data;
+  std::unique_ptr<ServerProcess> server;
+  void SetUp() override { server = std::make_unique<ServerProcess>(data.path()); }
+};
+
+TEST_F(Ws, HelloThenFramesAtTheTickRate) {
+  const Room r = make_room(server->port(), 50);
+  WsClient c(server->port(), "/ws/rooms/" + r.room);
+  ASSERT_TRUE(c.open());
+  auto first = c.read();
+  ASSERT_TRUE(first && first->text);
+  const auto hello = json::parse(first->data);
+  EXPECT_EQ(hello.at("type"), "hello");
+  EXPECT_EQ(hello.at("protocol"), 1);
+  EXPECT_EQ(hello.at("room"), r.room);
+  EXPECT_EQ(hello.at("role"), "viewer");
+  EXPECT_EQ(hello.at("tick_rate"), 50.0);
+  EXPECT_EQ(hello.at("score").at("id"), r.score);
+  EXPECT_EQ(hello.at("skeleton").at("joints").size(), 51u);
+  EXPECT_EQ(hello.at("skeleton").at("joints")[0].at("name"), "hips");
+  EXPECT_EQ(hello.at("dancers").size(), 2u);
+  EXPECT_EQ(hello.at("timeline").at("bars").size(), 4u);
+  EXPECT_EQ(hello.at("state").at("playing"), false);
+
+  const auto start = std::chrono::steady_clock::now();
+  std::optional<std::uint32_t> prev;
+  int frames = 0;
+  while (std::chrono::steady_clock::now() - start < 1000ms) {
+    auto m = next_frame(c);
+    ASSERT_TRUE(m);
+    const auto f = decode(*m);
+    EXPECT_EQ(f.dancer_count(), 2u);
+    if (prev) EXPECT_EQ(f.header().frame_index, *prev + 1) << "a fast reader misses nothing";
+    if (!prev) EXPECT_TRUE(f.header().flags & proto::kFlagDiscontinuity) << "first frame";
+    prev = f.header().frame_index;
+    ++frames;
+  }
+  EXPECT_GE(frames, 40);
+  EXPECT_LE(frames, 56);
+}
+
+TEST_F(Ws, FramesDecodeToMotionSampleWithinTheQuantization) {
+  const Room r = make_room(server->port(), 60);
+  const auto compiled = server::scores::compile(sample_score(), "x.bmn").compiled;
+  ASSERT_TRUE(compiled);
+  WsClient c(server->port(), "/ws/rooms/" + r.room + "?role=conductor");
+  ASSERT_TRUE(c.read_type("hello"));
+  c.send_text(R"({"type":"play"})");
+  std::vector<glm::quat> local(51);
+  double worst = 0;
+  int checked = 0;
+  for (int i = 0; i < 40; ++i) {
+    auto m = next_frame(c);
+    ASSERT_TRUE(m);
+    const auto f = decode(*m);
+    for (std::size_t d = 0; d < f.dancer_count(); ++d) {
+      glm::vec3 root;
+      compiled->motion.sample(f.dancer_index(d), f.header().score_time, {}, local, root);
+      const auto fr = f.root(d);
+      EXPECT_FLOAT_EQ(fr[0], root.x);
+      EXPECT_FLOAT_EQ(fr[1], root.y);
+      EXPECT_FLOAT_EQ(fr[2], root.z);
+      for (std::size_t j = 0; j < 51; ++j) {
+        const proto::Quat want{local[j].x, local[j].y, local[j].z, local[j].w};
+        worst = std::max(worst, proto::rotation_angle_deg(f.rotation(d, j), want));
+      }
+      ++checked;
+    }
+  }
+  EXPECT_EQ(checked, 80);
+  EXPECT_LE(worst, proto::kMaxQuatErrorDeg);
+}
+
+TEST_F(Ws, APausedKeyPoseEqualsThePosesJson) {
+  const Room r = make_room(server->port(), 60);
+  const auto poses =
+      json::parse(http(server->port(), "GET", "/api/scores/" + r.score + "/poses").body);
+  WsClient c(server->port(), "/ws/rooms/" + r.room + "?role=conductor");
+  ASSERT_TRUE(c.read_type("hello"));
+  // the second key frame of the pose JSON
+  const auto& key = poses.at("frames")[1];
+  c.send_text(json{{"type", "seek"}, {"time", key.at("time")}}.dump());
+  ASSERT_TRUE(c.read_type("state"));
+  auto m = next_frame(c);
+  ASSERT_TRUE(m);
+  const auto f = decode(*m);
+  EXPECT_DOUBLE_EQ(f.header().score_time, key.at("time").get<double>());
+  const auto& joints = poses.at("skeleton");
+  for (const auto& [dancer, pose] : key.at("dancers").items()) {
+    const std::size_t d = dancer == "A" ? 0 : 1;
+    for (std::size_t j = 0; j < joints.size(); ++j) {
+      const auto q = pose.at("joints").at(joints[j].at("name").get<std::string>()).at("q");
+      const proto::Quat want{q[0].get<float>(), q[1].get<float>(), q[2].get<float>(),
+                             q[3].get<float>()};
+      // the pose JSON rounds to 6 decimals: allow 1e-4 degrees more
+      EXPECT_LE(proto::rotation_angle_deg(f.rotation(d, j), want), proto::kMaxQuatErrorDeg + 1e-4)
+          << dancer << " " << joints[j].at("name");
+    }
+  }
+}
+
+TEST_F(Ws, ControlReachesEveryViewerWithinOneTick) {
+  const Room r = make_room(server->port(), 30);
+  WsClient conductor(server->port(), "/ws/rooms/" + r.room + "?role=conductor");
+  WsClient v1(server->port(), "/ws/rooms/" + r.room);
+  WsClient v2(server->port(), "/ws/rooms/" + r.room + "?role=viewer");
+  for (auto* c : {&conductor, &v1, &v2}) ASSERT_TRUE(c->read_type("hello"));
+
+  struct Step {
+    std::string message;
+    std::function<void(const json& state, const proto::FrameView& f)> check;
+  };
+  const std::vector<Step> steps = {
+      {R"({"type":"seek","time":1.25,"id":7})",
+       [](const json& s, const proto::FrameView& f) {
+         EXPECT_DOUBLE_EQ(s.at("time").get<double>(), 1.25);
+         EXPECT_DOUBLE_EQ(f.header().score_time, 1.25);
+         EXPECT_TRUE(f.header().flags & proto::kFlagDiscontinuity);
+         EXPECT_FALSE(f.header().flags & proto::kFlagPlaying);
+       }},
+      {R"({"type":"seek","bar":3,"count":2,"id":8})",
+       [](const json& s, const proto::FrameView& f) {
+         EXPECT_DOUBLE_EQ(s.at("time").get<double>(), 3.5);
+         EXPECT_DOUBLE_EQ(f.header().score_time, 3.5);
+       }},
+      {R"({"type":"tempo","factor":0.5,"id":"t"})",
+       [](const json& s, const proto::FrameView&) { EXPECT_EQ(s.at("tempo"), 0.5); }},
+      {R"({"type":"loop","from_bar":2,"to_bar":2,"id":9})",
+       [](const json& s, const proto::FrameView& f) {
+         EXPECT_EQ(s.at("loop").at("from_bar"), 2);
+         EXPECT_GE(f.header().score_time, 1.5);
+         EXPECT_LT(f.header().score_time, 3.0);
+       }},
+      {R"({"type":"play","id":10})",
+       [](const json& s, const proto::FrameView& f) {
+         EXPECT_EQ(s.at("playing"), true);
+         EXPECT_TRUE(f.header().flags & proto::kFlagPlaying);
+       }},
+      {R"({"type":"choose","ids":["B"],"id":11})",
+       [](const json& s, const proto::FrameView& f) {
+         EXPECT_EQ(s.at("dancers"), json::array({"B"}));
+         ASSERT_EQ(f.dancer_count(), 1u);
+         EXPECT_EQ(f.dancer_index(0), 1);
+       }},
+      {R"({"type":"effort","weight":1,"id":12})",
+       [](const json& s, const proto::FrameView&) {
+         EXPECT_EQ(s.at("effort").at("weight"), 1.0);
+         EXPECT_TRUE(s.at("effort").at("time").is_null());
+       }},
+  };
+  std::uint64_t last_seq = 0;
+  for (const auto& step : steps) {
+    SCOPED_TRACE(step.message);
+    conductor.send_text(step.message);
+    const auto sent_id = json::parse(step.message).at("id");
+    std::optional<std::uint32_t> frame_index;
+    for (auto* c : {&conductor, &v1, &v2}) {
+      auto st = c->read_type("state");
+      ASSERT_TRUE(st);
+      const auto j = json::parse(*st);
+      if (c == &conductor)
+        EXPECT_EQ(j.at("id"), sent_id);
+      else
+        EXPECT_FALSE(j.contains("id")) << "only the sender's copy carries the id";
+      const auto seq = j.at("state").at("seq").get<std::uint64_t>();
+      EXPECT_GT(seq, last_seq);
+      // the very next frame already shows the change: within one tick
+      auto m = next_frame(*c);
+      ASSERT_TRUE(m);
+      const auto f = decode(*m);
+      step.check(j.at("state"), f);
+      if (c != &conductor && frame_index) {
+        // every socket gets the same frame index per tick (allow one tick of read skew)
+        EXPECT_LE(std::abs(static_cast<long>(f.header().frame_index) - long(*frame_index)), 1);
+      }
+      frame_index = f.header().frame_index;
+    }
+    last_seq = json::parse(*std::optional<std::string>(step.message)).contains("id") ? last_seq + 1
+                                                                                     : last_seq;
+  }
+}
+
+TEST_F(Ws, AViewerCannotControlAndBadControlGetsErrors) {
+  const Room r = make_room(server->port());
+  WsClient viewer(server->port(), "/ws/rooms/" + r.room);
+  ASSERT_TRUE(viewer.read_type("hello"));
+  viewer.send_text(R"({"type":"play","id":3})");
+  auto e = viewer.read_type("error");
+  ASSERT_TRUE(e);
+  auto j = json::parse(*e);
+  EXPECT_EQ(j.at("code"), 4005);
+  EXPECT_EQ(j.at("error"), "not_conductor");
+  EXPECT_EQ(j.at("id"), 3);
+  // the room did not start playing
+  auto m = next_frame(viewer);
+  ASSERT_TRUE(m);
+  EXPECT_FALSE(decode(*m).header().flags & proto::kFlagPlaying);
+
+  WsClient conductor(server->port(), "/ws/rooms/" + r.room + "?role=conductor");
+  ASSERT_TRUE(conductor.read_type("hello"));
+  const std::vector<std::pair<std::string, int>> bad = {
+      {"not json", 4000},
+      {R"({"type":"jump"})", 4001},
+      {R"({"type":"play","x":1})", 4002},
+      {R"({"type":"tempo","factor":"fast"})", 4003},
+      {R"({"type":"tempo","factor":2})", 4004},
+      {R"({"type":"seek","bar":99})", 4004},
+      {R"({"type":"choose","ids":["Z"]})", 4007},
+  };
+  for (const auto& [text, code] : bad) {
+    conductor.send_text(text);
+    auto err = conductor.read_type("error");
+    ASSERT_TRUE(err) << text;
+    EXPECT_EQ(json::parse(*err).at("code"), code) << text;
+  }
+  EXPECT_TRUE(conductor.open()) << "errors do not close the connection";
+}
+
+TEST_F(Ws, BadPeersGetTheirCloseCodesWhileAnotherRoomStreams) {
+  const Room quiet = make_room(server->port(), 60);
+  const Room busy = make_room(server->port(), 60);
+  WsClient watcher(server->port(), "/ws/rooms/" + quiet.room);
+  ASSERT_TRUE(watcher.read_type("hello"));
+
+  const std::vector<std::pair<std::function<void(WsClient&)>, int>> cases = {
+      {[](WsClient& c) { c.send_text(std::string(proto::kMaxControlBytes + 1, ' ')); }, 1009},
+      {[](WsClient& c) { c.send_text("{\"type\":\"play\",\"id\":\"\xff\xfe\"}"); }, 1007},
+      {[](WsClient& c) { c.send_binary("\xa5\x01"); }, 1008},
+  };
+  for (const auto& [act, code] : cases) {
+    WsClient c(server->port(), "/ws/rooms/" + busy.room + "?role=conductor");
+    ASSERT_TRUE(c.read_type("hello"));
+    act(c);
+    EXPECT_EQ(c.wait_close(3000ms), code);
+  }
+  // the other room kept streaming, frame after frame
+  std::optional<std::uint32_t> prev;
+  for (int i = 0; i < 10; ++i) {
+    auto m = next_frame(watcher);
+    ASSERT_TRUE(m);
+    const auto f = decode(*m);
+    if (prev) EXPECT_GT(f.header().frame_index, *prev);
+    prev = f.header().frame_index;
+  }
+}
+
+TEST_F(Ws, ControlMessagesAreRateLimitedWithOneReplyEach) {
+  const Room r = make_room(server->port());
+  WsClient c(server->port(), "/ws/rooms/" + r.room + "?role=conductor");
+  ASSERT_TRUE(c.read_type("hello"));
+  for (int i = 0; i < 30; ++i) c.send_text(json{{"type", "pause"}, {"id", i}}.dump());
+  int states = 0, limited = 0;
+  while (states + limited < 30) {
+    auto m = c.read(2000ms);
+    ASSERT_TRUE(m);
+    if (!m->text) continue;
+    const auto j = json::parse(m->data);
+    if (j.at("type") == "state") ++states;
+    if (j.at("type") == "error" && j.at("code") == 4006) ++limited;
+  }
+  EXPECT_GE(states, 20);
+  EXPECT_GE(limited, 1);
+  EXPECT_TRUE(c.open());
+}
+
+TEST_F(Ws, UnknownRoomsAndRolesAreRefused) {
+  WsClient none(server->port(), "/ws/rooms/r-none");
+  EXPECT_FALSE(none.open());
+  EXPECT_EQ(none.refused_status(), 404u);
+  const Room r = make_room(server->port());
+  WsClient bad(server->port(), "/ws/rooms/" + r.room + "?role=king");
+  EXPECT_EQ(bad.refused_status(), 400u);
+  WsClient evil(server->port(), "/ws/rooms/" + r.room, {{"Origin", "http://evil.example"}});
+  EXPECT_EQ(evil.refused_status(), 403u);
+}
+
+TEST_F(Ws, DeletingTheRoomClosesItsSocketsWith4100) {
+  const Room r = make_room(server->port());
+  WsClient c(server->port(), "/ws/rooms/" + r.room);
+  ASSERT_TRUE(c.read_type("hello"));
+  EXPECT_EQ(http(server->port(), "DELETE", "/api/scores/" + r.score).status, 204u);
+  EXPECT_EQ(c.wait_close(3000ms), 4100);
+}
+
+// A slow reader gets fewer frames, the server's queue stays bounded, and a reader that stops
+// for longer than the write stall limit is closed with 4103.
+TEST(WsSlow, ASlowReaderIsBoundedAndAStalledOneClosedTooSlow) {
+  TempDir data;
+  ServerProcess s(data.path());
+  const Room r = make_room(s.port(), 120);
+  WsClient fast(s.port(), "/ws/rooms/" + r.room + "?role=conductor");
+  ASSERT_TRUE(fast.read_type("hello"));
+  fast.send_text(R"({"type":"play"})");
+  WsClient slow(s.port(), "/ws/rooms/" + r.room, {}, 4096);
+  ASSERT_TRUE(slow.read_type("hello"));
+  const long rss_before = s.rss_kib();
+
+  // read one frame every 50 ms for 2 s: far slower than 120 Hz
+  std::optional<std::uint32_t> first, last, fast_first, fast_last;
+  int got = 0;
+  const auto start = std::chrono::steady_clock::now();
+  std::thread fast_reader([&] {  // the fast reader keeps up meanwhile
+    while (std::chrono::steady_clock::now() - start < 2s) {
+      auto fm = next_frame(fast);
+      if (!fm) break;
+      const auto ff = proto::decode_frame(
+          {reinterpret_cast<const std::uint8_t*>(fm->data.data()), fm->data.size()}, 51);
+      if (!ff) break;
+      if (!fast_first) fast_first = ff.frame.header().frame_index;
+      fast_last = ff.frame.header().frame_index;
+    }
+  });
+  while (std::chrono::steady_clock::now() - start < 2s) {
+    std::this_thread::sleep_for(50ms);
+    auto m = next_frame(slow);
+    ASSERT_TRUE(m);
+    const auto f = decode(*m);
+    if (!first) first = f.header().frame_index;
+    last = f.header().frame_index;
+    ++got;
+    // the fast reader keeps up meanwhile
+  }
+  fast_reader.join();
+  ASSERT_TRUE(first && last);
+  ASSERT_TRUE(fast_first && fast_last);
+  const int ticks = static_cast<int>(*fast_last - *fast_first);
+  EXPECT_GT(ticks, 180) << "the room ticked at about 120 Hz for 2 s";
+  EXPECT_LT(got, ticks / 3) << "the slow reader got fewer frames";
+  const auto metrics = http(s.port(), "GET", "/metrics").body;
+  auto value = [&](const std::string& name) {
+    const auto at = metrics.find("\n" + name + " ");
+    return at == std::string::npos ? -1.0 : std::stod(metrics.substr(at + name.size() + 2));
+  };
+  EXPECT_GT(value("arabesque_frames_dropped_total"), 0);
+  EXPECT_LT(value("arabesque_ws_queued_bytes"), 64 * 1024) << "at most a frame or two queued";
+  EXPECT_LT(s.rss_kib() - rss_before, 16 * 1024) << "server memory stays bounded";
+
+  // stop reading for longer than the stall limit: closed with 4103 (frames dropped first)
+  std::this_thread::sleep_for(server::ws::kWriteStall + 1500ms);
+  EXPECT_EQ(slow.wait_close(5000ms), 4103);
+  const auto after = http(s.port(), "GET", "/metrics").body;
+  EXPECT_NE(after.find("arabesque_ws_too_slow_total 1"), std::string::npos);
+}
+
+}  // namespace
