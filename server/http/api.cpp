@@ -7,6 +7,9 @@
 
 #include <nlohmann/json.hpp>
 
+#include "engine/avatar/avatar.hpp"
+#include "engine/exports/bvh_export.hpp"
+#include "engine/exports/gltf_export.hpp"
 #include "server/http/router.hpp"
 
 namespace server::http {
@@ -363,9 +366,50 @@ Response handle(Service& s, const Request& req) {
       }
       case Route::score_export_glb:
       case Route::score_export_bvh: {
-        if (!s.store->get(m.id)) return problem_for(req, 404, "Not Found", "no score " + m.id);
-        return problem_for(req, 501, "Not Implemented",
-                           "exporting glTF and BVH is not built yet in this version");
+        std::optional<Response> bad;
+        const auto rev = revision_param(m, bad, req);
+        if (bad) return *bad;
+        const auto r = s.store->get(m.id, rev);
+        if (!r) return problem_for(req, 404, "Not Found", "no such score or revision");
+        auto c = s.compiled(*r);
+        if (!c)
+          return problem_for(req, 500, "Internal Server Error",
+                             "the stored score no longer compiles");
+        const std::string base = "attachment; filename=\"" + r->id + "-r" +
+                                 std::to_string(r->revision);
+        if (m.route == Route::score_export_glb) {
+          const auto bytes = engine::exports::export_glb(c->motion);
+          if (bytes.empty())
+            return problem_for(req, 500, "Internal Server Error", "the GLB could not be written");
+          Response res = make(200, req, std::string(bytes.begin(), bytes.end()), "model/gltf-binary");
+          res.set(bhttp::field::content_disposition, base + ".glb\"");
+          return res;
+        }
+        // BVH holds one skeleton: the first dancer, or ?dancer=ID
+        engine::exports::BvhOptions o;
+        if (const auto want_q = m.query.get("dancer")) {
+          const std::string want(*want_q);
+          bool found = false;
+          for (std::size_t d = 0; d < c->motion.dancer_count(); ++d)
+            if (c->motion.dancer(d).id == want) {
+              o.dancer = d;
+              found = true;
+            }
+          if (!found) return problem_for(req, 404, "Not Found", "no dancer " + want + " in the score");
+        }
+        Response res = make(200, req, engine::exports::export_bvh(c->motion, o), "text/plain; charset=utf-8");
+        res.set(bhttp::field::content_disposition, base + ".bvh\"");
+        return res;
+      }
+      case Route::avatar: {
+        // the default dancer, built once (thread-safe static initialization)
+        static const std::string glb = [] {
+          const auto bytes = engine::avatar::build_glb(engine::skeleton::default_dancer());
+          return std::string(bytes.begin(), bytes.end());
+        }();
+        Response res = make(200, req, glb, "model/gltf-binary");
+        res.set(bhttp::field::cache_control, "public, max-age=3600");
+        return res;
       }
       case Route::rooms_list: {
         json list = json::array();

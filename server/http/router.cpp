@@ -156,6 +156,8 @@ Match match(std::string_view method, std::string_view target) {
   if (!seg.empty() && seg[0] == "api") {
     if (seg.size() == 2 && seg[1] == "openapi.json")
       return finish(method_match(method, "GET", {{"GET", Route::openapi}}));
+    if (seg.size() == 2 && seg[1] == "avatar.glb")
+      return finish(method_match(method, "GET", {{"GET", Route::avatar}}));
     if (seg.size() >= 2 && seg[1] == "scores") {
       if (seg.size() == 2)
         return finish(method_match(method, "GET, POST",
@@ -217,6 +219,7 @@ const std::vector<RouteEntry>& route_table() {
       {"GET", "/readyz"},
       {"GET", "/metrics"},
       {"GET", "/api/openapi.json"},
+      {"GET", "/api/avatar.glb"},
       {"GET", "/api/scores"},
       {"POST", "/api/scores"},
       {"GET", "/api/scores/{id}"},

@@ -36,6 +36,7 @@ enum class Route {
   score_poses,
   score_export_glb,
   score_export_bvh,
+  avatar,  // GET /api/avatar.glb: the default dancer the viewer draws
   rooms_list,
   rooms_create,
   room_get,

@@ -118,7 +118,7 @@ void Room::join(std::shared_ptr<Peer> peer, proto::Role role) {
     h.score = self->score_;
     h.role = role;
     h.tick_rate = self->tick_rate_;
-    h.avatar_url = "";
+    h.avatar_url = "/api/avatar.glb";  // the default dancer (server/http/api.cpp)
     h.skeleton = self->compiled_->joints;
     h.dancers = self->compiled_->timeline.dancers;
     h.duration = self->compiled_->timeline.duration;

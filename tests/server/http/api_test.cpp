@@ -57,6 +57,25 @@ TEST_F(Api, SubmitAnswers201WithLocationAndSummaryAndListsIt) {
   EXPECT_EQ(json::parse(got.body).at("text"), sample_score());
 }
 
+TEST_F(Api, ExportsTheAnimatedDancersAndServesTheAvatar) {
+  const auto r = post_score(sample_score());
+  ASSERT_EQ(r.status, 201u) << r.body;
+  const std::string id = json::parse(r.body).at("id");
+  const auto glb = http(server->port(), "GET", "/api/scores/" + id + "/export.glb");
+  ASSERT_EQ(glb.status, 200u) << glb.body;
+  EXPECT_EQ(glb.header("content-type"), "model/gltf-binary");
+  ASSERT_GT(glb.body.size(), 12u);
+  EXPECT_EQ(glb.body.substr(0, 4), "glTF");  // GLB magic
+  const auto bvh = http(server->port(), "GET", "/api/scores/" + id + "/export.bvh?dancer=B");
+  ASSERT_EQ(bvh.status, 200u) << bvh.body;
+  EXPECT_EQ(bvh.body.rfind("HIERARCHY", 0), 0u);
+  EXPECT_NE(bvh.body.find("MOTION"), std::string::npos);
+  EXPECT_EQ(http(server->port(), "GET", "/api/scores/" + id + "/export.bvh?dancer=Q").status, 404u);
+  const auto avatar = http(server->port(), "GET", "/api/avatar.glb");
+  ASSERT_EQ(avatar.status, 200u);
+  EXPECT_EQ(avatar.body.substr(0, 4), "glTF");
+}
+
 TEST_F(Api, ABadScoreIs422WithLinesAndColumnsAndNothingIsStored) {
   const auto r = post_score("bmn 1\nbar 1\nframe at 1\n  arms nonsense\n  feet sixth\n");
   expect_problem(r, 422);
