@@ -153,6 +153,19 @@ Solver::Solver(const skeleton::Skeleton& s, skeleton::Profile profile, const Set
     st.swing_a = hs.thumb_distal;
     hand_[I(td)] = skeleton::clamp(limits_[td], skeleton::compose(limits_[td], st)).q;
   }
+  // the named crossed positions, standing: how far apart front to back the legs need the feet
+  named_gap_.fill(0.0f);
+  for (auto pos : {score::FeetPosition::third, score::FeetPosition::fourth,
+                   score::FeetPosition::fifth}) {
+    for (auto side : {score::Side::right, score::Side::left}) {
+      PoseSpec spec = rest_spec(preset_);
+      spec.feet->position = pos;
+      spec.feet->front = side;
+      KeyPose tmp;
+      named_gap_[static_cast<std::size_t>(pos) * 2 + (side == score::Side::left ? 1 : 0)] =
+          solve_impl(spec, tmp);
+    }
+  }
 }
 
 bool Solver::is_error(const Warning& w) const {
@@ -420,6 +433,10 @@ void named_feet(const Ctx& c, const FeetState& f, std::array<FootPlan, 2>& plans
         target_heel = back_ball + normal * (2.0f * half_w) + kFront * c.m.foot.length();
       }
       ankle[front] = target_heel - heel_from_ankle[front];
+      // as close front to back as the legs allow (measured once per solver, see the constructor)
+      const float extra = c.S.named_feet_gap(f.position, f.front);
+      ankle[front] += kFront * (0.5f * extra);
+      ankle[back] -= kFront * (0.5f * extra);
       // hips centred equally over the feet
       const glm::vec3 mid = 0.5f * (ankle[0] + ankle[1]);
       for (auto& a : ankle) a -= glm::vec3(mid.x, 0, mid.z);
@@ -1116,7 +1133,14 @@ float leg_overlap(const std::array<std::array<glm::vec3, 3>, 2>& leg, const LegR
 
 }  // namespace
 
-void Solver::solve(const PoseSpec& spec, KeyPose& out) const {
+void Solver::solve(const PoseSpec& spec, KeyPose& out) const { solve_impl(spec, out); }
+
+float Solver::named_feet_gap(score::FeetPosition p, score::Side front) const {
+  return named_gap_[static_cast<std::size_t>(p) * 2 + (front == score::Side::left ? 1 : 0)];
+}
+
+float Solver::solve_impl(const PoseSpec& spec, KeyPose& out) const {
+  float feet_moved = 0.0f;
   out.warnings = Warnings{};
   Work w;
   w.F = yaw(facing_deg(spec.facing));
@@ -1184,6 +1208,7 @@ void Solver::solve(const PoseSpec& spec, KeyPose& out) const {
     // a named position's rule already means "as close as the legs allow": its correction is part
     // of the rule; feet placed by explicit signs are reported
     const bool named = plans[0].named && plans[1].named;
+    feet_moved = moved;
     if (moved > 0.0f && (!named || overlap > 1e-3f))
       out.warnings.add({WarningCode::legs_intersect,
                         spec.feet ? spec.feet->pos : plans[0].pos, J::rightUpperLeg, moved,
@@ -1256,6 +1281,7 @@ void Solver::solve(const PoseSpec& spec, KeyPose& out) const {
     }
     (void)fixed;
   }
+  return feet_moved;
 }
 
 }  // namespace engine::rules

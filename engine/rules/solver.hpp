@@ -63,7 +63,14 @@ class Solver {
   static constexpr float kUnreachableErrorFraction = 0.10f;
   bool is_error(const Warning& w) const;
 
+  // Extra front-to-back distance (metres) between the feet of a named crossed position so the
+  // standing legs only touch (measured by the capsule check when the solver is built).
+  float named_feet_gap(score::FeetPosition p, score::Side front) const;
+
  private:
+  // solve(); returns how far the capsule check moved the feet apart (metres)
+  float solve_impl(const PoseSpec& spec, KeyPose& out) const;
+
   skeleton::Skeleton skel_;
   skeleton::Measures m_;
   skeleton::Limits limits_;
@@ -74,6 +81,7 @@ class Solver {
   LegRadii radii_;
   std::array<glm::quat, skeleton::kJointCount> hand_{};
   float pointed_ankle_deg_ = 70.0f;
+  std::array<float, 10> named_gap_{};  // [FeetPosition * 2 + (front == left)]
 };
 
 }  // namespace engine::rules

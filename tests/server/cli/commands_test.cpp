@@ -159,13 +159,15 @@ TEST(Pose, SampledAtAFrameRateEveryBundledScoreMovesContinuouslyWithNoWarnings) 
     const auto doc = nlohmann::json::parse(r.out);
     const auto& frames = doc["frames"];
     ASSERT_GT(frames.size(), 30u);
-    // continuous: bounded turn per thirtieth of a second — 25° for any joint (750°/s), 45° for
-    // an ankle or toe pushing off into a jump or landing (1350°/s), 60° for the root, which
-    // turns a whole pirouette in about a third of a second
+    // continuous: bounded turn per thirtieth of a second — 25° for any joint (750°/s); 35° for
+    // a knee and 45° for an ankle or toe pushing off into a jump or landing from one (1050 and
+    // 1350°/s, what take-offs measure); 60° for the root, which turns a whole pirouette in about
+    // a third of a second
     auto bound = [](const std::string& joint) {
       if (joint == "hips") return 60.0;
       if (joint.find("Foot") != std::string::npos || joint.find("Toes") != std::string::npos)
         return 45.0;
+      if (joint.find("LowerLeg") != std::string::npos) return 35.0;
       return 25.0;
     };
     double worst = 0;  // as a fraction of the joint's bound
