@@ -261,6 +261,8 @@ ClampResult clamp(const JointLimit& l, const glm::quat& q) {
   ClampResult r;
   r.q = q;
   if (!l.limited) return r;
+  // every range holds zero, so the identity (and anything within ~0.05° of it) is inside
+  if (std::abs(q.w) >= 0.9999999f) return r;
   SwingTwist st = decompose(l, q);
   auto fit = [&](float& v, const Range& range) {
     const float c = std::clamp(v, range.min, range.max);
