@@ -1,5 +1,6 @@
 #include "engine/exports/pose_json.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 #include <nlohmann/json.hpp>
@@ -25,6 +26,35 @@ std::string_view code_name(rules::WarningCode c) {
 }
 
 }  // namespace
+
+std::vector<PoseFrame> key_frames(const score::Score& s, const motion::Timing& timing,
+                                  const std::vector<std::vector<rules::KeyPoseAt>>& keys) {
+  std::vector<PoseFrame> frames;
+  std::vector<std::size_t> next(keys.size(), 0);
+  for (;;) {
+    double t = INFINITY;
+    for (std::size_t d = 0; d < keys.size(); ++d)
+      if (next[d] < keys[d].size()) {
+        const auto* f = keys[d][next[d]].frame;
+        t = std::min(t, timing.time_of(f->bar, f->count));
+      }
+    if (!std::isfinite(t)) break;
+    PoseFrame pf;
+    pf.time = t;
+    pf.key = true;
+    for (std::size_t d = 0; d < keys.size(); ++d) {
+      if (next[d] >= keys[d].size()) continue;
+      const auto& k = keys[d][next[d]];
+      if (std::abs(timing.time_of(k.frame->bar, k.frame->count) - t) > 1e-9) continue;
+      pf.bar = k.frame->bar;
+      pf.count = k.frame->count;
+      pf.dancers.push_back({s.header.dancers[d].id, &k.pose});
+      ++next[d];
+    }
+    frames.push_back(std::move(pf));
+  }
+  return frames;
+}
 
 std::string pose_json(const skeleton::Skeleton& s, std::span<const PoseFrame> frames,
                       std::string_view file) {

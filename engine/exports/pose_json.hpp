@@ -9,6 +9,7 @@
 #include <string_view>
 #include <vector>
 
+#include "engine/motion/timing.hpp"
 #include "engine/rules/solver.hpp"
 #include "engine/skeleton/skeleton.hpp"
 
@@ -26,6 +27,12 @@ struct PoseFrame {
   bool key = false;
   std::vector<DancerPose> dancers;
 };
+
+// The key poses of a score as frames: one per distinct key time, each listing the dancers that
+// have a key pose then (key: true). `keys` is rules::solve_key_poses' result, which the frames
+// point into (not owned).
+std::vector<PoseFrame> key_frames(const score::Score& s, const motion::Timing& timing,
+                                  const std::vector<std::vector<rules::KeyPoseAt>>& keys);
 
 // Writes the whole document. `file` names the score in each warning's place ("file:line:col").
 std::string pose_json(const skeleton::Skeleton& s, std::span<const PoseFrame> frames,

@@ -90,32 +90,7 @@ std::string Compiled::summary_json() const {
 }
 
 std::string Compiled::poses_json() const {
-  // one frame per distinct key time; each lists the dancers with a key pose then
-  const motion::Timing& timing = motion.timing();
-  std::vector<exports::PoseFrame> frames;
-  std::vector<std::size_t> next(keys.size(), 0);
-  for (;;) {
-    double t = INFINITY;
-    for (std::size_t d = 0; d < keys.size(); ++d)
-      if (next[d] < keys[d].size()) {
-        const auto* f = keys[d][next[d]].frame;
-        t = std::min(t, timing.time_of(f->bar, f->count));
-      }
-    if (!std::isfinite(t)) break;
-    exports::PoseFrame pf;
-    pf.time = t;
-    pf.key = true;
-    for (std::size_t d = 0; d < keys.size(); ++d) {
-      if (next[d] >= keys[d].size()) continue;
-      const auto& k = keys[d][next[d]];
-      if (std::abs(timing.time_of(k.frame->bar, k.frame->count) - t) > 1e-9) continue;
-      pf.bar = k.frame->bar;
-      pf.count = k.frame->count;
-      pf.dancers.push_back({score.header.dancers[d].id, &k.pose});
-      ++next[d];
-    }
-    frames.push_back(std::move(pf));
-  }
+  const auto frames = exports::key_frames(score, motion.timing(), keys);
   return exports::pose_json(motion.skeleton(), frames, score.file);
 }
 
