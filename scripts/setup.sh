@@ -10,6 +10,8 @@ APT_PACKAGES=(
   libboost1.81-dev                                  # Boost.Beast / Asio (server)
   nlohmann-json3-dev libglm-dev libtinygltf-dev libsqlite3-dev
   libgtest-dev libgmock-dev libbenchmark-dev        # tests and benchmarks
+  chromium                                          # the viewer's tests (driven by playwright-core)
+  curl                                              # scripts and the deployment's health check
 )
 # Node.js and npm (JavaScript decoder tests, glTF validator, viewer tests): any install that
 # provides both commands will do (a machine may carry a Node.js build that bundles npm, which

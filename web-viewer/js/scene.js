@@ -1,0 +1,399 @@
+// The 3D studio: renderer, floor, lights, the dancers (the avatar GLB, one clone per dancer, or
+// a mannequin built from the hello's skeleton when the hello has no avatar), camera presets and
+// free orbit, and mirror mode.
+//
+// Poses: each frame gives every joint's rotation relative to its parent, relative to the bind
+// pose; the avatar's bind rotations are identity, so node.quaternion = q, and the root (hips)
+// takes the frame's root translation as its position.
+import * as THREE from 'three';
+import { GLTFLoader } from 'three/addons/loaders/GLTFLoader.js';
+import { OrbitControls } from 'three/addons/controls/OrbitControls.js';
+import { clone as cloneSkinned } from 'three/addons/utils/SkeletonUtils.js';
+import { slerpInto } from './playback.js';
+
+// Per dancer: the leotard's colour on the avatar (the page's chips and tabs use a light tint of
+// the same hue, style.css .c0-.c7), and the mannequin's body colour.
+const LEOTARDS = [0x22305a, 0x7a2435, 0x1f5c48, 0x553a7a, 0x7a5a1f, 0x1f5a6a, 0x6a1f4a, 0x4a4a4a];
+const MANNEQUIN = [0x9fb6e8, 0xe89fae, 0x9fdcc4, 0xc4ade8, 0xe8d09f, 0x9fd4e0, 0xe0a6cc, 0xcfcfcf];
+
+export const PRESETS = {
+  audience: { dir: [0, 0.12, 1], label: 'Audience' },
+  behind: { dir: [0, 0.12, -1], label: 'Behind' },
+  side: { dir: [-1, 0.1, 0], label: 'Side' },
+  top: { dir: [0, 1, 0.0001], label: 'Top' },
+};
+
+export class Studio {
+  constructor(container) {
+    this.container = container;
+    // A software rasteriser (SwiftShader, llvmpipe: a tablet without GPU drivers, headless
+    // test browsers) cannot afford multisampling at full resolution: draw cheaper there.
+    this.software = isSoftwareGL();
+    this.renderer = new THREE.WebGLRenderer({ antialias: !this.software, powerPreference: 'high-performance' });
+    this.renderer.setPixelRatio(this.software ? 1 : Math.min(window.devicePixelRatio || 1, 2));
+    this.renderer.outputColorSpace = THREE.SRGBColorSpace;
+    container.append(this.renderer.domElement);
+    this.scene = new THREE.Scene();
+    this.scene.background = new THREE.Color(0x1d1b22);
+    this.scene.fog = new THREE.Fog(0x1d1b22, 12, 30);
+    this.camera = new THREE.PerspectiveCamera(32, 1, 0.05, 100);
+    this.world = new THREE.Group(); // mirrored as a whole in mirror mode
+    this.scene.add(this.world);
+    this.#lights();
+    this.#floor();
+    this.controls = new OrbitControls(this.camera, this.renderer.domElement);
+    this.controls.enableDamping = true;
+    this.controls.target.set(0, 0.95, 0);
+    this.controls.minDistance = 1.5;
+    this.controls.maxDistance = 20;
+    this.controls.maxPolarAngle = Math.PI * 0.495;
+    this.controls.enabled = false;
+    this.controls.addEventListener('start', () => {
+      if (this.preset !== 'free') this.setPreset('free');
+    });
+    this.preset = 'audience';
+    this.mirror = false;
+    this.dancers = []; // {root, bones: Map(name -> Object3D), hips, shadow}
+    this.jointNames = [];
+    this.focus = new THREE.Vector3(0, 0.95, 0); // where the camera looks: the group's centre
+    this.focusGoal = this.focus.clone();
+    this.focusSpread = 0; // the group's width, metres
+    this.spreadGoal = 0;
+    this.firstPose = true;
+    this.tween = null;
+    this.q = new Float32Array(4);
+    new ResizeObserver(() => this.resize()).observe(container);
+    this.resize();
+  }
+
+  #lights() {
+    this.scene.add(new THREE.HemisphereLight(0xfff4e8, 0x3a3440, 1.6));
+    const key = new THREE.DirectionalLight(0xffffff, 2.2);
+    key.position.set(2.5, 5, 4);
+    this.scene.add(key);
+    const rim = new THREE.DirectionalLight(0xb8c8ff, 1.2);
+    rim.position.set(-3, 3, -4);
+    this.scene.add(rim);
+  }
+
+  #floor() {
+    const floor = new THREE.Mesh(
+      new THREE.CircleGeometry(9, 64).rotateX(-Math.PI / 2),
+      new THREE.MeshStandardMaterial({ color: 0x3a3340, roughness: 0.85 }),
+    );
+    this.world.add(floor);
+    const grid = new THREE.GridHelper(12, 24, 0x6a5f70, 0x4a4250);
+    grid.position.y = 0.002;
+    grid.material.transparent = true;
+    grid.material.opacity = 0.55;
+    this.world.add(grid);
+    // the front of the stage (the audience is +Z): a bright edge line
+    const edge = new THREE.Mesh(
+      new THREE.PlaneGeometry(6, 0.05).rotateX(-Math.PI / 2),
+      new THREE.MeshBasicMaterial({ color: 0xd9a441 }),
+    );
+    edge.position.set(0, 0.004, 3);
+    this.world.add(edge);
+  }
+
+  resize() {
+    const w = Math.max(1, this.container.clientWidth);
+    const h = Math.max(1, this.container.clientHeight);
+    this.renderer.setSize(w, h, false);
+    this.dirty = true;
+    this.camera.aspect = w / h;
+    this.camera.updateProjectionMatrix();
+    if (this.preset !== 'free') this.#placeCamera(false);
+  }
+
+  /** Builds one figure per dancer. avatarUrl null: the mannequin. */
+  async setDancers(hello, avatarUrl) {
+    for (const d of this.dancers) this.world.remove(d.root, d.shadow);
+    this.dancers = [];
+    this.jointNames = hello.skeleton.joints.map((j) => j.name);
+    this.lastSample = null;
+    this.firstPose = true;
+    this.dirty = true;
+    let template = null;
+    if (avatarUrl) {
+      const gltf = await new GLTFLoader().loadAsync(new URL(avatarUrl, location.href).toString());
+      template = gltf.scene;
+    }
+    hello.dancers.forEach((d, i) => {
+      const root = template
+        ? this.#cloneAvatar(template, LEOTARDS[i % LEOTARDS.length])
+        : buildMannequin(hello.skeleton.joints, MANNEQUIN[i % MANNEQUIN.length]);
+      const bones = new Map();
+      root.traverse((o) => {
+        if (o.name && !bones.has(o.name)) bones.set(o.name, o);
+      });
+      root.visible = false; // until its first frame
+      const shadow = blobShadow();
+      shadow.visible = false;
+      this.world.add(root, shadow);
+      this.dancers.push({ id: d.id, root, bones, hips: bones.get('hips'), shadow, nodes: this.jointNames.map((n) => bones.get(n) || null) });
+    });
+  }
+
+  #cloneAvatar(template, colour) {
+    const root = cloneSkinned(template);
+    root.traverse((o) => {
+      if (o.isMesh) {
+        o.frustumCulled = false; // skinned bounds do not follow the pose
+        const mats = Array.isArray(o.material) ? o.material : [o.material];
+        const tinted = mats.map((m) => {
+          if (!/leotard/i.test(m.name) || !m.color) return m;
+          const c = m.clone();
+          c.color.setHex(colour).convertSRGBToLinear();
+          return c;
+        });
+        o.material = Array.isArray(o.material) ? tinted : tinted[0];
+      }
+    });
+    return root;
+  }
+
+  /**
+   * Applies an interpolated sample of the FrameBuffer: for each dancer record in the frames,
+   * slerps a..b by alpha. Dancers not in the frame are hidden.
+   */
+  applySample(s) {
+    if (!s) return;
+    // nothing moved (paused: the room still streams the same pose every tick): draw nothing
+    if (!this.dirty && this.lastSample && samePose(this.lastSample, s)) return;
+    this.lastSample = s;
+    this.dirty = true;
+    const seen = new Set();
+    const bRecs = new Map(s.b.dancers.map((r) => [r.index, r]));
+    let cx = 0, cz = 0, n = 0, minX = Infinity, maxX = -Infinity;
+    for (const ra of s.a.dancers) {
+      const d = this.dancers[ra.index];
+      if (!d) continue;
+      const rb = bRecs.get(ra.index) || ra;
+      const t = rb === ra ? 0 : s.alpha;
+      const qa = ra.rotations, qb = rb.rotations;
+      for (let j = 0; j < d.nodes.length; j++) {
+        const node = d.nodes[j];
+        if (!node) continue;
+        slerpInto(qa, qb, 4 * j, t, this.q);
+        node.quaternion.set(this.q[0], this.q[1], this.q[2], this.q[3]);
+      }
+      const x = ra.root[0] + (rb.root[0] - ra.root[0]) * t;
+      const y = ra.root[1] + (rb.root[1] - ra.root[1]) * t;
+      const z = ra.root[2] + (rb.root[2] - ra.root[2]) * t;
+      if (d.hips) d.hips.position.set(x, y, z);
+      d.shadow.position.set(x, 0.006, z);
+      d.shadow.scale.setScalar(Math.max(0.55, 1.1 - Math.max(0, y - 0.9)));
+      d.root.visible = d.shadow.visible = true;
+      seen.add(ra.index);
+      cx += x; cz += z; n++;
+      minX = Math.min(minX, x); maxX = Math.max(maxX, x);
+    }
+    this.dancers.forEach((d, i) => {
+      if (!seen.has(i)) d.root.visible = d.shadow.visible = false;
+    });
+    if (n) {
+      // the camera follows the group gently
+      this.focusGoal.set(cx / n, 1.02, cz / n);
+      this.spreadGoal = maxX - minX;
+      if (this.firstPose) {
+        this.firstPose = false;
+        this.focus.copy(this.focusGoal);
+        this.focusSpread = this.spreadGoal;
+      }
+    }
+  }
+
+  /** Screen positions (CSS px in the canvas) above each shown dancer's head, or null. */
+  labelPositions() {
+    const w = this.container.clientWidth, h = this.container.clientHeight;
+    const v = new THREE.Vector3();
+    return this.dancers.map((d) => {
+      const head = d.bones.get('head');
+      if (!d.root.visible || !head) return null;
+      head.getWorldPosition(v);
+      v.y += 0.24;
+      v.project(this.camera);
+      if (v.z > 1 || v.z < -1) return null;
+      return { x: (v.x * 0.5 + 0.5) * w, y: (-v.y * 0.5 + 0.5) * h };
+    });
+  }
+
+  setPreset(name, animate = true) {
+    this.preset = name;
+    this.dirty = true;
+    this.controls.enabled = name === 'free';
+    if (name !== 'free') this.#placeCamera(animate);
+  }
+
+  setMirror(on) {
+    this.mirror = on;
+    this.dirty = true;
+    this.world.scale.x = on ? -1 : 1;
+  }
+
+  #presetPose() {
+    const p = PRESETS[this.preset] || PRESETS.audience;
+    const dir = new THREE.Vector3(...p.dir).normalize();
+    const fovV = THREE.MathUtils.degToRad(this.camera.fov);
+    const fovH = 2 * Math.atan(Math.tan(fovV / 2) * this.camera.aspect);
+    const top = this.preset === 'top';
+    // fit ~2.3 m of height (a dancer with raised arms) and the group's width, with margins
+    const needH = top ? 2.6 + this.focusSpread : 2.5;
+    const needW = 1.6 + this.focusSpread;
+    const dist = Math.max(needH / 2 / Math.tan(fovV / 2), needW / 2 / Math.tan(fovH / 2)) * 1.08;
+    const target = this.focus.clone();
+    if (this.mirror) target.x = -target.x;
+    if (top) target.y = 0;
+    return { position: target.clone().addScaledVector(dir, dist), target };
+  }
+
+  #placeCamera(animate) {
+    const to = this.#presetPose();
+    if (!animate) {
+      this.camera.position.copy(to.position);
+      this.controls.target.copy(to.target);
+      this.camera.lookAt(to.target);
+      this.tween = null;
+      return;
+    }
+    this.tween = { from: this.camera.position.clone(), fromT: this.controls.target.clone(), start: performance.now(), ms: 450 };
+  }
+
+  /** Draws the scene if anything changed since the last drawing; returns whether it drew. */
+  render(now) {
+    // the camera follows the group gently
+    if (this.focus.distanceToSquared(this.focusGoal) > 1e-8 || Math.abs(this.focusSpread - this.spreadGoal) > 1e-4) {
+      this.focus.lerp(this.focusGoal, 0.06);
+      this.focusSpread += (this.spreadGoal - this.focusSpread) * 0.06;
+    }
+    if (this.preset !== 'free') {
+      const to = this.#presetPose();
+      const moving = this.tween || to.position.distanceToSquared(this.camera.position) > 1e-8;
+      if (!moving && !this.dirty) return false;
+      if (this.tween) {
+        const k = Math.min(1, (now - this.tween.start) / this.tween.ms);
+        const e = k * k * (3 - 2 * k);
+        this.camera.position.lerpVectors(this.tween.from, to.position, e);
+        this.controls.target.lerpVectors(this.tween.fromT, to.target, e);
+        if (k >= 1) this.tween = null;
+      } else {
+        this.camera.position.copy(to.position);
+        this.controls.target.copy(to.target);
+      }
+      this.camera.lookAt(this.controls.target);
+    } else if (!this.controls.update() && !this.dirty) {
+      return false;
+    }
+    this.renderer.render(this.scene, this.camera);
+    this.dirty = false;
+    return true;
+  }
+}
+
+// Two samples draw the same picture: same records, same interpolation, same rotations and roots.
+function samePose(p, s) {
+  if (p.alpha !== s.alpha || p.a.dancers.length !== s.a.dancers.length) return false;
+  const eq = (x, y) => {
+    if (x === y) return true;
+    for (let i = 0; i < x.dancers.length; i++) {
+      const a = x.dancers[i], b = y.dancers[i];
+      if (a.index !== b.index || a.root[0] !== b.root[0] || a.root[1] !== b.root[1] || a.root[2] !== b.root[2]) return false;
+      const qa = a.rotations, qb = b.rotations;
+      for (let j = 0; j < qa.length; j++) if (qa[j] !== qb[j]) return false;
+    }
+    return true;
+  };
+  return eq(p.a, s.a) && (p.alpha === 0 || eq(p.b, s.b));
+}
+
+function isSoftwareGL() {
+  try {
+    const gl = document.createElement('canvas').getContext('webgl2');
+    if (!gl) return false;
+    const info = gl.getExtension('WEBGL_debug_renderer_info');
+    const name = info ? String(gl.getParameter(info.UNMASKED_RENDERER_WEBGL)) : '';
+    const lose = gl.getExtension('WEBGL_lose_context');
+    if (lose) lose.loseContext();
+    return /swiftshader|llvmpipe|softpipe|software/i.test(name);
+  } catch {
+    return false;
+  }
+}
+
+function blobShadow() {
+  const c = document.createElement('canvas');
+  c.width = c.height = 128;
+  const g = c.getContext('2d');
+  const grad = g.createRadialGradient(64, 64, 4, 64, 64, 62);
+  grad.addColorStop(0, 'rgba(0,0,0,0.55)');
+  grad.addColorStop(1, 'rgba(0,0,0,0)');
+  g.fillStyle = grad;
+  g.fillRect(0, 0, 128, 128);
+  const tex = new THREE.CanvasTexture(c);
+  const m = new THREE.Mesh(
+    new THREE.PlaneGeometry(0.9, 0.9).rotateX(-Math.PI / 2),
+    new THREE.MeshBasicMaterial({ map: tex, transparent: true, depthWrite: false }),
+  );
+  return m;
+}
+
+/**
+ * A mannequin for hellos without an avatar: bones from the skeleton's offsets (world-aligned
+ * rest translations; the bind rotations are identity), with capsules along every limb.
+ */
+export function buildMannequin(joints, colour) {
+  const root = new THREE.Group();
+  const mat = new THREE.MeshStandardMaterial({ color: colour, roughness: 0.55, metalness: 0.05 });
+  const jointMat = new THREE.MeshStandardMaterial({ color: new THREE.Color(colour).multiplyScalar(0.7), roughness: 0.6 });
+  const nodes = joints.map((j) => {
+    const b = new THREE.Bone();
+    b.name = j.name;
+    b.position.set(...j.offset);
+    return b;
+  });
+  joints.forEach((j, i) => (j.parent === null ? root.add(nodes[i]) : nodes[j.parent].add(nodes[i])));
+  const radius = (name) => {
+    if (/Thumb|Index|Middle|Ring|Little/.test(name)) return 0;
+    if (/UpperLeg/.test(name)) return 0.07;
+    if (/LowerLeg/.test(name)) return 0.05;
+    if (/Foot|Toes/.test(name)) return 0.035;
+    if (/UpperArm/.test(name)) return 0.045;
+    if (/LowerArm|Hand/.test(name)) return 0.035;
+    if (/Shoulder/.test(name)) return 0.045;
+    if (/neck/.test(name)) return 0.04;
+    if (/spine|chest|hips/.test(name)) return 0.11;
+    return 0.05;
+  };
+  const up = new THREE.Vector3(0, 1, 0);
+  joints.forEach((j, i) => {
+    if (j.parent === null) return;
+    const parentName = joints[j.parent].name;
+    const r = Math.min(radius(parentName), radius(j.name) || radius(parentName));
+    const v = new THREE.Vector3(...j.offset);
+    const len = v.length();
+    if (r <= 0 || len < 1e-3) return;
+    if (/Shoulder$/.test(j.name) && /chest/.test(parentName)) return; // the chest covers it
+    const limb = new THREE.Mesh(new THREE.CapsuleGeometry(r, Math.max(0.001, len - r), 4, 12), mat);
+    limb.position.copy(v).multiplyScalar(0.5);
+    limb.quaternion.setFromUnitVectors(up, v.clone().normalize());
+    nodes[j.parent].add(limb);
+  });
+  const byName = Object.fromEntries(joints.map((j, i) => [j.name, nodes[i]]));
+  const add = (name, mesh, pos = [0, 0, 0]) => {
+    if (!byName[name]) return;
+    mesh.position.set(...pos);
+    byName[name].add(mesh);
+  };
+  add('head', new THREE.Mesh(new THREE.SphereGeometry(0.105, 24, 16), mat), [0, 0.1, 0.01]);
+  add('chest', new THREE.Mesh(new THREE.SphereGeometry(0.15, 20, 14).scale(1.15, 1, 0.7), mat), [0, 0.08, 0]);
+  add('hips', new THREE.Mesh(new THREE.SphereGeometry(0.13, 20, 14).scale(1.15, 0.8, 0.75), mat), [0, 0, 0]);
+  for (const side of ['left', 'right']) {
+    add(`${side}Hand`, new THREE.Mesh(new THREE.SphereGeometry(0.045, 14, 10).scale(1.4, 0.6, 1), jointMat), [side === 'left' ? 0.05 : -0.05, 0, 0]);
+    add(`${side}LowerLeg`, new THREE.Mesh(new THREE.SphereGeometry(0.055, 14, 10), jointMat));
+    add(`${side}LowerArm`, new THREE.Mesh(new THREE.SphereGeometry(0.04, 14, 10), jointMat));
+  }
+  // a nose, so the facing reads from any side
+  add('head', new THREE.Mesh(new THREE.ConeGeometry(0.02, 0.05, 10).rotateX(Math.PI / 2), jointMat), [0, 0.09, 0.115]);
+  return root;
+}

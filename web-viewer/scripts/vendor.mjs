@@ -1,0 +1,37 @@
+// Copies what the page imports into vendor/ (git-ignored), so `arabesque serve` can serve the
+// viewer as plain static files with no build step. Run by `npm ci` (postinstall) and by
+// `npm run vendor`. Sources:
+//   node_modules/three  -> vendor/three/ (three.module.js + three.core.js, and the addons the
+//                          page uses, with the same relative layout as three/examples/jsm)
+//   ../proto/js/arabesque-proto.mjs -> vendor/arabesque-proto.mjs (the tested room-protocol
+//                          decoder; the server serves only web-viewer/, so the page needs a copy)
+import { copyFileSync, mkdirSync, existsSync, rmSync } from 'node:fs';
+import { dirname, join } from 'node:path';
+import { fileURLToPath } from 'node:url';
+
+const here = dirname(dirname(fileURLToPath(import.meta.url)));
+const three = join(here, 'node_modules', 'three');
+const out = join(here, 'vendor');
+
+const files = [
+  ['build/three.module.js', 'three/three.module.js'],
+  ['build/three.core.js', 'three/three.core.js'],
+  ['LICENSE', 'three/LICENSE'],
+  ['examples/jsm/loaders/GLTFLoader.js', 'three/addons/loaders/GLTFLoader.js'],
+  ['examples/jsm/controls/OrbitControls.js', 'three/addons/controls/OrbitControls.js'],
+  ['examples/jsm/utils/BufferGeometryUtils.js', 'three/addons/utils/BufferGeometryUtils.js'],
+  ['examples/jsm/utils/SkeletonUtils.js', 'three/addons/utils/SkeletonUtils.js'],
+];
+
+if (!existsSync(three)) {
+  console.error('vendor: node_modules/three is missing; run npm ci in web-viewer/ first');
+  process.exit(1);
+}
+rmSync(out, { recursive: true, force: true });
+for (const [from, to] of files) {
+  mkdirSync(dirname(join(out, to)), { recursive: true });
+  copyFileSync(join(three, from), join(out, to));
+}
+const proto = join(here, '..', 'proto', 'js', 'arabesque-proto.mjs');
+copyFileSync(proto, join(out, 'arabesque-proto.mjs'));
+console.log(`vendor: ${files.length + 1} files in ${out}`);
