@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cassert>
 #include <cstring>
 #include <map>
 #include <string>
@@ -87,12 +88,17 @@ float flexion(float a, float b, float d) {
   return 2.0f * std::asin(std::sqrt(std::min(1.0f, r)));
 }
 
-void append_bytes(std::string& s, const void* p, std::size_t n) {
-  s.append(static_cast<const char*>(p), n);
-}
+// A solve-cache key under construction: the spec's fields as bytes, in a fixed buffer (one
+// allocation per key, when it becomes a string).
+struct KeyBytes {
+  std::array<char, 512> data{};
+  std::size_t n = 0;
+};
 template <class T>
-void put(std::string& s, const T& v) {
-  append_bytes(s, &v, sizeof v);
+void put(KeyBytes& k, const T& v) {
+  static_assert(sizeof(T) <= 16);
+  if (k.n + sizeof v <= k.data.size()) std::memcpy(k.data.data() + k.n, &v, sizeof v);
+  k.n += sizeof v;  // past the buffer only if the spec grows beyond it: asserted in solve_key
 }
 
 // The statement positions a spec carries, in a fixed order (for the solve cache).
@@ -118,8 +124,7 @@ std::array<score::SourcePos, 17> positions(const rules::PoseSpec& sp) {
 // coincide: two specs with the same key solve to the same pose, and the warnings of one map to
 // the other's lines field by field.
 std::string solve_key(const rules::PoseSpec& sp) {
-  std::string k;
-  k.reserve(256);
+  KeyBytes k;
   for (const auto& e : sp.ext) {
     put(k, e.point.height);
     put(k, e.point.width);
@@ -168,7 +173,8 @@ std::string solve_key(const rules::PoseSpec& sp) {
     }
     put(k, first);
   }
-  return k;
+  assert(k.n <= k.data.size());
+  return std::string(k.data.data(), std::min(k.n, k.data.size()));
 }
 
 // Solves each distinct spec once; a repeated pose gets the first solve with its warnings moved
@@ -176,6 +182,12 @@ std::string solve_key(const rules::PoseSpec& sp) {
 class SolveCache {
  public:
   explicit SolveCache(const rules::Solver& s) : solver_(s) {}
+  // The world transforms of pose `id` (the same spec always gives the same world pose).
+  const rules::WorldPose& world(std::uint32_t id) {
+    Entry& e = entries_[id];
+    if (!e.world) e.world = rules::world_pose(solver_.skeleton(), e.pose);
+    return *e.world;
+  }
   // Returns the pose id (stable) and writes the pose for this spec.
   std::uint32_t solve(const rules::PoseSpec& spec, rules::KeyPose& out) {
     std::string key = solve_key(spec);
@@ -208,6 +220,7 @@ class SolveCache {
   struct Entry {
     rules::KeyPose pose;
     std::array<score::SourcePos, 17> pos{};
+    std::optional<rules::WorldPose> world;  // computed on first use
   };
   const rules::Solver& solver_;
   std::unordered_map<std::string, std::uint32_t> index_;
@@ -572,7 +585,7 @@ Motion Motion::compile(const score::Score& s, const rules::Solver& solver) {
       const glm::quat h = t.keys[k].pose.local[0];
       ki.yaw = curves::yaw_of(h);
       ki.hips_r = glm::normalize(glm::conjugate(yaw_quat(ki.yaw)) * h);
-      ki.world = rules::world_pose(m.skeleton_, t.keys[k].pose);
+      ki.world = cache.world(ki.pose_id);
       ki.support = supporting_feet(*ki.spec, ki.world, m.skeleton_);
       ki.airborne = ki.spec->elevation_m > 0.0f;
     }
