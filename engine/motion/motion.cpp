@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cassert>
 #include <cstring>
+#include <deque>
 #include <map>
 #include <string>
 #include <tuple>
@@ -224,7 +225,7 @@ class SolveCache {
   };
   const rules::Solver& solver_;
   std::unordered_map<std::string, std::uint32_t> index_;
-  std::vector<Entry> entries_;
+  std::deque<Entry> entries_;  // a deque: references to entries stay valid as it grows
 };
 
 // Which feet bear weight in a solved key (Side order: right, left): the rules' plan_feet
@@ -264,7 +265,7 @@ struct KeyInfo {
   const rules::PoseSpec* spec = nullptr;
   float yaw = 0.0f;
   glm::quat hips_r{1, 0, 0, 0};  // hips without the yaw
-  rules::WorldPose world;
+  const rules::WorldPose* world = nullptr;  // into the solve cache (stable)
   std::array<bool, 2> support{};
   bool airborne = false;
 };
@@ -585,8 +586,8 @@ Motion Motion::compile(const score::Score& s, const rules::Solver& solver) {
       const glm::quat h = t.keys[k].pose.local[0];
       ki.yaw = curves::yaw_of(h);
       ki.hips_r = glm::normalize(glm::conjugate(yaw_quat(ki.yaw)) * h);
-      ki.world = cache.world(ki.pose_id);
-      ki.support = supporting_feet(*ki.spec, ki.world, m.skeleton_);
+      ki.world = &cache.world(ki.pose_id);
+      ki.support = supporting_feet(*ki.spec, *ki.world, m.skeleton_);
       ki.airborne = ki.spec->elevation_m > 0.0f;
     }
 
@@ -679,8 +680,8 @@ Motion Motion::compile(const score::Score& s, const rules::Solver& solver) {
       }
       auto floor_point = [](glm::vec3 p) { return glm::vec3(p.x, 0.0f, p.z); };
       if (pivot_side >= 0) {
-        g.pivot0 = floor_point(A.world.pos[I(kToes[pivot_side])]);
-        g.pivot1 = floor_point(B.world.pos[I(kToes[pivot_side])]);
+        g.pivot0 = floor_point(A.world->pos[I(kToes[pivot_side])]);
+        g.pivot1 = floor_point(B.world->pos[I(kToes[pivot_side])]);
         ti.pivot_on_foot = true;
       } else {
         g.pivot0 = glm::vec3(A.spec->location_x, 0.0f, A.spec->location_z);
@@ -697,17 +698,17 @@ Motion Motion::compile(const score::Score& s, const rules::Solver& solver) {
         const bool from_b = g.jump == Jump::landing;
         f.floor = from_a ? A.support[k] : from_b ? B.support[k] : A.support[k] && B.support[k];
         if (!f.floor) continue;
-        f.ball0 = ya * (A.world.pos[to] - g.pivot0);
-        f.rot0 = glm::normalize(ya * A.world.rot[ft]);
-        f.ball1 = yb * (B.world.pos[to] - g.pivot1);
-        f.rot1 = glm::normalize(yb * B.world.rot[ft]);
+        f.ball0 = ya * (A.world->pos[to] - g.pivot0);
+        f.rot0 = glm::normalize(ya * A.world->rot[ft]);
+        f.ball1 = yb * (B.world->pos[to] - g.pivot1);
+        f.rot1 = glm::normalize(yb * B.world->rot[ft]);
         if (sb.turns == 0) {
           // no turn: a standing foot keeps its place in the world however the body turns
           f.world = true;
-          f.ball0 = A.world.pos[to];
-          f.rot0 = A.world.rot[ft];
-          f.ball1 = B.world.pos[to];
-          f.rot1 = B.world.rot[ft];
+          f.ball0 = A.world->pos[to];
+          f.rot0 = A.world->rot[ft];
+          f.ball1 = B.world->pos[to];
+          f.rot1 = B.world->rot[ft];
         }
         if (from_a) {
           f.ball1 = f.ball0;
