@@ -103,15 +103,7 @@ PoseSpec apply_frame(const PoseSpec& previous, const score::Frame& f, const Pres
               s.support = e.support;
               s.foot_contact = e.foot_contact;
               s.hand_contact = e.hand_contact;
-              s.pos = e.pos;
-              if (e.which == Extremity::right_foot || e.which == Extremity::left_foot) {
-                // an explicit foot sign ends the named feet position for that foot
-                if (spec.feet) {
-                  const Extremity other = e.which == Extremity::right_foot ? Extremity::left_foot
-                                                                            : Extremity::right_foot;
-                  if (!spec.ext[ext_index(other)].from_named_feet) spec.feet.reset();
-                }
-              }
+              s.pos = e.pos;  // an explicit foot sign ends the named position for that foot
             },
             [&](const score::BendSign& b) {
               const Extremity e = static_cast<Extremity>(static_cast<std::uint8_t>(b.which));

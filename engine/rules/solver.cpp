@@ -231,8 +231,6 @@ float stave_offset(const score::StavePoint& p, float y_target, const glm::vec3& 
 }
 
 score::SourcePos pos_for_joint(const PoseSpec& spec, J j, const score::SourcePos& compensation) {
-  using skeleton::index;
-  const std::size_t i = index(j);
   if (j == J::hips || j == J::spine || j == J::chest) {
     if (compensation.line != 0) return compensation;
     return j == J::hips ? spec.pelvis.pos : spec.body.pos;
@@ -244,7 +242,6 @@ score::SourcePos pos_for_joint(const PoseSpec& spec, J j, const score::SourcePos
       n.find("Toes") != std::string_view::npos) {
     return spec.ext[ext_index(left ? Extremity::left_foot : Extremity::right_foot)].pos;
   }
-  (void)i;
   return spec.ext[ext_index(left ? Extremity::left_hand : Extremity::right_hand)].pos;
 }
 
@@ -774,8 +771,7 @@ void solve_leg(Ctx& c, Side s, FootPlan& p, float airborne_lift) {
       ankle = knee + w.F * foff;
     } else {
       patella = perpendicular(knee - 0.5f * (hip + ankle), leg_dir, patella);
-      const float sf2 = two_bone(hip, ankle, lm.upper, lm.lower, patella, knee);
-      (void)sf2;
+      two_bone(hip, ankle, lm.upper, lm.lower, patella, knee);
     }
   } else {
     const float sf = two_bone(hip, ankle, lm.upper, lm.lower, patella, knee);
@@ -1246,7 +1242,6 @@ float Solver::solve_impl(const PoseSpec& spec, KeyPose& out) const {
     out.root.y += spec.elevation_m - low;
   } else if (low < -1e-3f) {
     // nothing below the floor: a raised foot that dips is turned up to skim it, else lift all
-    bool fixed = false;
     for (Side s : sides) {
       const auto lj = skeleton::leg(s);
       const FootPlan& p = plans[s == Side::right ? 0 : 1];
@@ -1270,7 +1265,6 @@ float Solver::solve_impl(const PoseSpec& spec, KeyPose& out) const {
         st.swing_a = lo_a;
         out.local[I(lj.foot)] = skeleton::compose(lim, st);
         out.warnings.add({WarningCode::below_floor, p.pos, lj.toes, -tip.y, 0.0f});
-        fixed = true;
       }
     }
     wp = world_pose(skel_, out);
@@ -1279,7 +1273,6 @@ float Solver::solve_impl(const PoseSpec& spec, KeyPose& out) const {
       out.root.y -= low;
       out.warnings.add({WarningCode::below_floor, pos_for(spec, low_j), low_j, -low, 0.0f});
     }
-    (void)fixed;
   }
   return feet_moved;
 }
@@ -1299,6 +1292,24 @@ std::vector<std::vector<KeyPoseAt>> solve_key_poses(const score::Score& s, const
     }
   }
   return out;
+}
+
+void append_rule_diagnostics(const score::Score& s, const Solver& solver, const Warnings& w,
+                             std::vector<score::Diagnostic>& errors,
+                             std::vector<score::Diagnostic>& warnings) {
+  for (const Warning& wn : w) {
+    score::Diagnostic d;
+    d.file = s.file;
+    d.pos = wn.pos;
+    d.message = describe(wn);
+    if (solver.is_error(wn)) {
+      d.severity = score::Severity::error;
+      errors.push_back(std::move(d));
+    } else {
+      d.severity = score::Severity::warning;
+      warnings.push_back(std::move(d));
+    }
+  }
 }
 
 }  // namespace engine::rules

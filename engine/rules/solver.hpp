@@ -18,6 +18,7 @@
 #include "engine/rules/pose_spec.hpp"
 #include "engine/rules/preset.hpp"
 #include "engine/rules/warning.hpp"
+#include "engine/score/diagnostics.hpp"
 #include "engine/skeleton/limits.hpp"
 #include "engine/skeleton/skeleton.hpp"
 
@@ -95,5 +96,12 @@ struct KeyPoseAt {
 
 // Every dancer's key poses, result[i] for header.dancers[i], in time order.
 std::vector<std::vector<KeyPoseAt>> solve_key_poses(const score::Score& s, const Solver& solver);
+
+// The rules' corrections of one key pose as diagnostics of the score's file: an unreachable
+// position beyond Solver::is_error is an error (the score is rejected), every other correction
+// a warning. Appends to the two lists.
+void append_rule_diagnostics(const score::Score& s, const Solver& solver, const Warnings& w,
+                             std::vector<score::Diagnostic>& errors,
+                             std::vector<score::Diagnostic>& warnings);
 
 }  // namespace engine::rules

@@ -210,17 +210,10 @@ int export_motion(int argc, char** argv) {
   const motion::Motion m = motion::Motion::compile(s, solver);
 
   // The rules' errors (positions no dancer can take) reject the score, as in check and pose.
-  std::vector<score::Diagnostic> errors;
+  std::vector<score::Diagnostic> errors, corrections;
   for (std::size_t d = 0; d < m.dancer_count(); ++d)
     for (const motion::Key& k : m.dancer(d).keys)
-      for (const rules::Warning& w : k.pose.warnings)
-        if (solver.is_error(w)) {
-          score::Diagnostic diag;
-          diag.file = s.file;
-          diag.pos = w.pos;
-          diag.message = rules::describe(w);
-          errors.push_back(diag);
-        }
+      rules::append_rule_diagnostics(s, solver, k.pose.warnings, errors, corrections);
   if (!errors.empty()) {
     for (const auto& e : errors) std::cerr << e.format() << "\n";
     return 1;

@@ -32,26 +32,13 @@ Loaded load_score(const std::string& path) {
 std::vector<std::string> rule_diagnostics(const engine::score::Score& s,
                                           std::vector<engine::score::Diagnostic>& errors) {
   using namespace engine;
-  const rules::Settings settings = rules::settings_for(s);
-  const rules::Solver solver(skeleton::default_dancer(), skeleton::Profile::ballet, settings);
+  const rules::Solver solver(skeleton::default_dancer(), skeleton::Profile::ballet,
+                             rules::settings_for(s));
+  std::vector<score::Diagnostic> found;
+  for (const auto& dancer : rules::solve_key_poses(s, solver))
+    for (const auto& k : dancer) rules::append_rule_diagnostics(s, solver, k.pose.warnings, errors, found);
   std::vector<std::string> warnings;
-  for (const auto& dancer : rules::solve_key_poses(s, solver)) {
-    for (const auto& k : dancer) {
-      for (const rules::Warning& w : k.pose.warnings) {
-        score::Diagnostic d;
-        d.file = s.file;
-        d.pos = w.pos;
-        d.message = rules::describe(w);
-        if (solver.is_error(w)) {
-          d.severity = score::Severity::error;
-          errors.push_back(d);
-        } else {
-          d.severity = score::Severity::warning;
-          warnings.push_back(d.format());
-        }
-      }
-    }
-  }
+  for (const auto& d : found) warnings.push_back(d.format());
   return warnings;
 }
 

@@ -25,11 +25,9 @@ constexpr const char* kUsage =
 // The animation sampled at `fps` from 0 to the last key, every dancer in every frame. A frame
 // that falls on a key pose of any dancer (within 1 µs) is `key: true` and carries that key's
 // warnings; the motion's own notes (a refitted jump) are printed on stderr.
-int print_sampled(const engine::score::Score& s, const engine::rules::Solver& solver,
-                  const std::vector<std::vector<engine::rules::KeyPoseAt>>& keys, double fps,
+int print_sampled(const engine::score::Score& s, const engine::motion::Motion& m, double fps,
                   const engine::motion::EffortOverride& effort) {
   using namespace engine;
-  const motion::Motion m = motion::Motion::compile(s, solver);
   for (const auto& n : m.notes()) {
     std::cerr << s.file << ":" << n.pos.line << ":" << n.pos.column << ": note: "
               << (n.code == motion::MotionNote::Code::jump_refit
@@ -49,8 +47,8 @@ int print_sampled(const engine::score::Score& s, const engine::rules::Solver& so
     for (std::size_t d = 0; d < m.dancer_count(); ++d) {
       rules::KeyPose& p = poses[i][d];
       m.sample(d, t, effort, p.local, p.root);
-      for (const auto& k : keys[d]) {
-        if (std::abs(m.timing().time_of(k.frame->bar, k.frame->count) - t) < 1e-6) {
+      for (const motion::Key& k : m.dancer(d).keys) {
+        if (std::abs(k.time - t) < 1e-6) {
           f.key = true;
           p.warnings = k.pose.warnings;
         }
@@ -58,8 +56,14 @@ int print_sampled(const engine::score::Score& s, const engine::rules::Solver& so
       f.dancers.push_back({s.header.dancers[d].id, &p});
     }
   }
-  std::cout << exports::pose_json(solver.skeleton(), frames, s.file);
+  std::cout << exports::pose_json(m.skeleton(), frames, s.file);
   return 0;
+}
+
+// Prints the rules' errors of a score; true if there were any.
+bool report_errors(const std::vector<engine::score::Diagnostic>& errors) {
+  for (const auto& e : errors) std::cerr << e.format() << "\n";
+  return !errors.empty();
 }
 
 }  // namespace
@@ -98,24 +102,21 @@ int pose(int argc, char** argv) {
                                      : std::nullopt);
   const skeleton::Skeleton skel = skeleton::default_dancer();
   const rules::Solver solver(skel, skeleton::Profile::ballet, settings);
+  std::vector<score::Diagnostic> errors, corrections;
+  if (fps) {
+    // the motion solves every key itself: its keys carry the rules' corrections
+    const motion::Motion m = motion::Motion::compile(s, solver);
+    for (std::size_t d = 0; d < m.dancer_count(); ++d)
+      for (const motion::Key& k : m.dancer(d).keys)
+        rules::append_rule_diagnostics(s, solver, k.pose.warnings, errors, corrections);
+    if (report_errors(errors)) return 1;
+    return print_sampled(s, m, *fps, effort);
+  }
   const auto keys = rules::solve_key_poses(s, solver);
-  std::vector<score::Diagnostic> errors;
   for (const auto& dancer : keys)
     for (const auto& k : dancer)
-      for (const rules::Warning& w : k.pose.warnings)
-        if (solver.is_error(w)) {
-          score::Diagnostic d;
-          d.file = s.file;
-          d.pos = w.pos;
-          d.message = rules::describe(w);
-          errors.push_back(d);
-        }
-  if (!errors.empty()) {
-    for (const auto& e : errors) std::cerr << e.format() << "\n";
-    return 1;
-  }
-
-  if (fps) return print_sampled(s, solver, keys, *fps, effort);
+      rules::append_rule_diagnostics(s, solver, k.pose.warnings, errors, corrections);
+  if (report_errors(errors)) return 1;
 
   const auto frames = exports::key_frames(s, motion::timing_of(s), keys);
   std::cout << exports::pose_json(skel, frames, s.file);

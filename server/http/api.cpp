@@ -113,6 +113,29 @@ std::optional<int> revision_param(const Match& m, std::optional<Response>& bad,
   return n;
 }
 
+// The revision a request names (`?revision=N`, default the latest) and its compiled form; on
+// failure `bad` holds the problem to answer (400, 404 or 500) and the result is empty.
+struct CompiledRevision {
+  storage::Revision revision;
+  std::shared_ptr<const scores::Compiled> compiled;
+};
+CompiledRevision compiled_revision(Service& s, const Match& m, const Request& req,
+                                   std::optional<Response>& bad) {
+  CompiledRevision out;
+  const auto rev = revision_param(m, bad, req);
+  if (bad) return out;
+  const auto r = s.store->get(m.id, rev);
+  if (!r) {
+    bad = problem_for(req, 404, "Not Found", "no such score or revision");
+    return out;
+  }
+  out.compiled = s.compiled(*r);
+  if (!out.compiled)
+    bad = problem_for(req, 500, "Internal Server Error", "the stored score no longer compiles");
+  out.revision = *r;
+  return out;
+}
+
 // Parses and compiles a submitted score; a 4xx problem when it is not acceptable.
 std::optional<Response> compile_body(Service& s, const Request& req, scores::CompileResult& out) {
   if (!media_type_is(req, "text/plain"))
@@ -354,29 +377,19 @@ Response handle(Service& s, const Request& req) {
       }
       case Route::score_poses: {
         std::optional<Response> bad;
-        const auto rev = revision_param(m, bad, req);
+        const auto rc = compiled_revision(s, m, req, bad);
         if (bad) return *bad;
-        const auto r = s.store->get(m.id, rev);
-        if (!r) return problem_for(req, 404, "Not Found", "no such score or revision");
-        auto c = s.compiled(*r);
-        if (!c)
-          return problem_for(req, 500, "Internal Server Error",
-                             "the stored score no longer compiles");
-        return make(200, req, c->poses_json(), "application/json");
+        return make(200, req, rc.compiled->poses_json(), "application/json");
       }
       case Route::score_export_glb:
       case Route::score_export_bvh: {
         std::optional<Response> bad;
-        const auto rev = revision_param(m, bad, req);
+        const auto rc = compiled_revision(s, m, req, bad);
         if (bad) return *bad;
-        const auto r = s.store->get(m.id, rev);
-        if (!r) return problem_for(req, 404, "Not Found", "no such score or revision");
-        auto c = s.compiled(*r);
-        if (!c)
-          return problem_for(req, 500, "Internal Server Error",
-                             "the stored score no longer compiles");
-        const std::string base = "attachment; filename=\"" + r->id + "-r" +
-                                 std::to_string(r->revision);
+        const auto& r = rc.revision;
+        const auto& c = rc.compiled;
+        const std::string base = "attachment; filename=\"" + r.id + "-r" +
+                                 std::to_string(r.revision);
         if (m.route == Route::score_export_glb) {
           const auto bytes = engine::exports::export_glb(c->motion);
           if (bytes.empty())

@@ -31,19 +31,11 @@ CompileResult compile(std::string_view text, std::string_view file_name) {
   const score::Score& s = c->score;
   const rules::Solver solver = make_solver(s);
   c->keys = rules::solve_key_poses(s, solver);
+  std::vector<score::Diagnostic> corrections;
   for (const auto& dancer : c->keys)
     for (const auto& k : dancer)
-      for (const rules::Warning& w : k.pose.warnings) {
-        if (solver.is_error(w)) {
-          score::Diagnostic d;
-          d.file = s.file;
-          d.pos = w.pos;
-          d.message = rules::describe(w);
-          out.errors.push_back(std::move(d));
-        } else {
-          ++c->warnings;
-        }
-      }
+      rules::append_rule_diagnostics(s, solver, k.pose.warnings, out.errors, corrections);
+  c->warnings = corrections.size();
   if (!out.errors.empty()) return out;
 
   c->motion = motion::Motion::compile(s, solver);

@@ -294,7 +294,6 @@ TEST(Feet, HipsCentredOverTheFeet) {
 TEST(Feet, LegsInFifthDoNotPassThroughEachOther) {
   const auto s = one("  feet fifth right\n");
   const auto& w = s.world.at(0);
-  float a, b;
   // shins: at least the two calves' radii apart, less the 1 cm of soft tissue that compresses
   const float d = [&] {
     const glm::vec3 l0 = P(w, J::leftLowerLeg), l1 = P(w, J::leftFoot);
@@ -303,11 +302,9 @@ TEST(Feet, LegsInFifthDoNotPassThroughEachOther) {
     float best = 1e9f;
     for (int i = 0; i <= 20; ++i)
       for (int k = 0; k <= 20; ++k)
-        best = std::min(best, glm::length((l0 + (l1 - l0) * (i / 20.0f)) - (r0 + (r1 - r0) * (k / 20.0f))));
+        best = std::min(best, glm::length((l0 + (l1 - l0) * (static_cast<float>(i) / 20.0f)) - (r0 + (r1 - r0) * (static_cast<float>(k) / 20.0f))));
     return best;
   }();
-  (void)a;
-  (void)b;
   EXPECT_GT(d, 2 * 0.028f - 0.010f);
   // the named fifth is as close as the legs allow, so its own correction is silent
   for (const auto& wn : s.keys[0].pose.warnings) EXPECT_NE(wn.code, WarningCode::legs_intersect);

@@ -87,7 +87,9 @@ TEST_F(Ws, HelloThenFramesAtTheTickRate) {
     ASSERT_TRUE(m);
     const auto f = decode(*m);
     EXPECT_EQ(f.dancer_count(), 2u);
-    if (prev) EXPECT_EQ(f.header().frame_index, *prev + 1) << "a fast reader misses nothing";
+    if (prev) {
+      EXPECT_EQ(f.header().frame_index, *prev + 1) << "a fast reader misses nothing";
+    }
     if (!prev) EXPECT_TRUE(f.header().flags & proto::kFlagDiscontinuity) << "first frame";
     prev = f.header().frame_index;
     ++frames;
