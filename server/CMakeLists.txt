@@ -33,7 +33,7 @@ configure_file(${CMAKE_CURRENT_BINARY_DIR}/openapi_json.cpp.in
 
 # server_service: the rehearsal service (Beast HTTP + WebSocket, SQLite, rooms).
 add_library(server_service STATIC
-  config.cpp metrics.cpp service.cpp server.cpp
+  config.cpp io_pool.cpp metrics.cpp service.cpp server.cpp
   storage/store.cpp scores/compiled.cpp rooms/room.cpp rooms/registry.cpp
   http/api.cpp http/session.cpp ws/session.cpp
   ${CMAKE_CURRENT_BINARY_DIR}/openapi_json.cpp)

@@ -4,7 +4,6 @@
 #include <boost/asio/ip/tcp.hpp>
 #include <boost/asio/signal_set.hpp>
 #include <boost/asio/steady_timer.hpp>
-#include <boost/asio/strand.hpp>
 #include <boost/asio/thread_pool.hpp>
 #include <boost/beast/websocket.hpp>
 
@@ -17,6 +16,7 @@
 
 #include "server/config.hpp"
 #include "server/http/session.hpp"
+#include "server/io_pool.hpp"
 #include "server/service.hpp"
 
 namespace server {
@@ -31,12 +31,13 @@ constexpr int kWorkerThreads = 2;
 
 class Listener : public std::enable_shared_from_this<Listener> {
  public:
-  Listener(net::io_context& ioc, Service& s, net::thread_pool& work, http::Connections& c)
-      : ioc_(ioc), acceptor_(net::make_strand(ioc)), service_(s), work_(work), connections_(c) {}
+  // The acceptor runs on shard 0; each accepted socket is bound to the next shard.
+  Listener(IoPool& pool, Service& s, net::thread_pool& work, http::Connections& c)
+      : pool_(pool), acceptor_(pool.context(0)), service_(s), work_(work), connections_(c) {}
 
   // Throws boost::system::system_error when the address cannot be bound.
   tcp::endpoint open(const std::string& host, std::uint16_t port) {
-    tcp::resolver resolver(ioc_);
+    tcp::resolver resolver(pool_.context(0));
     const auto results = resolver.resolve(host, std::to_string(port),
                                           tcp::resolver::passive | tcp::resolver::numeric_service);
     boost::system::error_code ec;
@@ -54,7 +55,7 @@ class Listener : public std::enable_shared_from_this<Listener> {
 
   void accept() {
     acceptor_.async_accept(
-        net::make_strand(ioc_),
+        pool_.next(),
         [self = shared_from_this()](boost::system::error_code ec, tcp::socket socket) {
           if (ec == net::error::operation_aborted || !self->acceptor_.is_open()) return;
           if (!ec) {
@@ -74,7 +75,7 @@ class Listener : public std::enable_shared_from_this<Listener> {
   }
 
  private:
-  net::io_context& ioc_;
+  IoPool& pool_;
   tcp::acceptor acceptor_;
   Service& service_;
   net::thread_pool& work_;
@@ -104,14 +105,15 @@ int serve(int argc, char** argv, int first) {
     return 1;
   }
 
-  net::io_context ioc(config.threads);
+  IoPool pool(static_cast<std::size_t>(config.threads));
+  net::io_context& ioc = pool.context(0);  // signals, the drain and the acceptor
   // signals first, so that a signal during start-up is not lost
   net::signal_set signals(ioc, SIGINT, SIGTERM);
-  Service service(config, std::move(store), ioc.get_executor());
+  Service service(config, std::move(store), pool);
   load_bundled(service);
   net::thread_pool work(kWorkerThreads);
   http::Connections connections;
-  auto listener = std::make_shared<Listener>(ioc, service, work, connections);
+  auto listener = std::make_shared<Listener>(pool, service, work, connections);
   tcp::endpoint ep;
   try {
     ep = listener->open(config.host, config.port);
@@ -143,7 +145,7 @@ int serve(int argc, char** argv, int first) {
     std::function<void()> check = [&, deadline] {
       if ((service.metrics.sockets == 0 && connections.size() == 0) ||
           std::chrono::steady_clock::now() >= deadline)
-        return ioc.stop();
+        return pool.stop();
       drain_timer.expires_after(std::chrono::milliseconds(20));
       drain_timer.async_wait([&](const boost::system::error_code& tec) {
         if (!tec) drain_check();
@@ -153,10 +155,7 @@ int serve(int argc, char** argv, int first) {
     drain_check();
   });
 
-  std::vector<std::thread> threads;
-  for (int i = 1; i < config.threads; ++i) threads.emplace_back([&] { ioc.run(); });
-  ioc.run();
-  for (auto& t : threads) t.join();
+  pool.run();
   work.join();
   std::cerr << "arabesque serve: stopped" << std::endl;
   return 0;

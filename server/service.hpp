@@ -3,7 +3,6 @@
 // everything here is thread-safe.
 #pragma once
 
-#include <boost/asio/any_io_executor.hpp>
 
 #include <atomic>
 #include <list>
@@ -13,6 +12,7 @@
 #include <string>
 
 #include "server/config.hpp"
+#include "server/io_pool.hpp"
 #include "server/metrics.hpp"
 #include "server/rooms/registry.hpp"
 #include "server/scores/compiled.hpp"
@@ -39,11 +39,11 @@ class CompiledCache {
 };
 
 struct Service {
-  Service(Config c, std::unique_ptr<storage::Store> s, boost::asio::any_io_executor ex)
-      : config(std::move(c)), store(std::move(s)), executor(std::move(ex)), rooms(metrics) {}
+  Service(Config c, std::unique_ptr<storage::Store> s, IoPool& pool)
+      : config(std::move(c)), store(std::move(s)), io(pool), rooms(metrics) {}
   const Config config;
   const std::unique_ptr<storage::Store> store;
-  const boost::asio::any_io_executor executor;  // rooms' timers and strands run here
+  IoPool& io;  // the I/O shards: connections and rooms are spread over them
   Metrics metrics;
   rooms::Registry rooms;
   CompiledCache cache;

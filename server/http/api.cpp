@@ -228,7 +228,7 @@ Response create_room(Service& s, const Request& req) {
   auto compiled = s.compiled(*rev);
   if (!compiled)
     return problem_for(req, 500, "Internal Server Error", "the stored score no longer compiles");
-  auto room = std::make_shared<rooms::Room>(s.executor, new_id("r-"),
+  auto room = std::make_shared<rooms::Room>(s.io.next().get_executor(), new_id("r-"),
                                             proto::ScoreRef{rev->id, rev->revision, rev->title},
                                             compiled, tick, s.metrics);
   if (!s.rooms.add(room))

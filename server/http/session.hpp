@@ -1,8 +1,9 @@
 // One HTTP/1.1 connection: read a request, answer it, repeat (keep-alive); a WebSocket upgrade
 // to /ws/rooms/{id} hands the socket to a ws::Session.
 //
-// Threading and lifetime: the socket's executor is the connection's strand; the request's work
-// (server::http::handle) runs on the worker pool and its response is posted back to the strand.
+// Threading and lifetime: the socket's executor is one I/O shard, run by a single thread
+// (server/io_pool.hpp), so the connection's handlers never run concurrently; the request's work
+// (server::http::handle) runs on the worker pool and its response is posted back to the shard.
 // shared_from_this keeps the session alive while an operation is pending.
 //
 // Limits: request line + headers kMaxHeaderBytes (431 past it), body kMaxScoreBody for

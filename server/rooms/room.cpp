@@ -1,6 +1,9 @@
 #include "server/rooms/room.hpp"
 
+#include <boost/asio/dispatch.hpp>
+#include <boost/asio/execution/context.hpp>
 #include <boost/asio/post.hpp>
+#include <boost/asio/query.hpp>
 
 #include <algorithm>
 
@@ -33,7 +36,13 @@ std::uint64_t Room::now_us() const { return realtime_us(); }
 
 void Room::start() {
   net::post(strand_, [self = shared_from_this()] {
-    self->next_tick_ = std::chrono::steady_clock::now();
+    // Ticks are aligned to a grid of the period on the steady clock, so rooms of one rate tick
+    // together: a shard then wakes once per period for all of its rooms and the sockets'
+    // writes go out in one burst (fewer wake-ups of the shard and of the receivers).
+    const auto period = std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+        std::chrono::duration<double>(1.0 / self->tick_rate_));
+    const auto now = std::chrono::steady_clock::now().time_since_epoch();
+    self->next_tick_ = std::chrono::steady_clock::time_point(now - now % period);
     self->tick();
   });
 }
@@ -59,9 +68,11 @@ void Room::tick() {
   if (st.playing && t < last_time_) discontinuity_ = true;  // loop wrap-around
 
   // prune members that went away
+  const std::size_t before = members_.size();
   members_.erase(std::remove_if(members_.begin(), members_.end(),
                                 [](const Member& m) { return m.peer.expired(); }),
                  members_.end());
+  if (members_.size() != before) members_changed();
   if (!members_.empty()) {
     const auto chosen = clock_.chosen();
     rotations_.resize(chosen.size());
@@ -90,8 +101,11 @@ void Room::tick() {
     const auto r = proto::encode_frame(h, engine::skeleton::kJointCount, poses, *buf);
     if (r) {
       std::shared_ptr<const Buffer> frame = std::move(buf);
-      for (auto& m : members_)
-        if (auto p = m.peer.lock()) p->deliver_frame(frame);
+      for (const auto& sh : shards_)
+        net::dispatch(sh.executor, [members = sh.members, frame] {
+          for (const auto& w : *members)
+            if (auto p = w.lock()) p->push_frame(frame);
+        });
       discontinuity_ = false;
     }
   }
@@ -127,9 +141,9 @@ void Room::join(std::shared_ptr<Peer> peer, proto::Role role) {
     h.state.time = self->clock_.time_at(self->now_us());
     h.state.at_us = std::max(h.state.at_us, self->now_us());
     peer->deliver_text(std::make_shared<const std::string>(proto::hello_json(h)));
-    self->members_.push_back({peer, peer.get()});
-    std::lock_guard lock(self->info_mu_);
-    self->info_clients_ = self->members_.size();
+    const void* shard = &net::query(peer->executor(), net::execution::context);
+    self->members_.push_back({peer, peer.get(), shard});
+    self->members_changed();
   });
 }
 
@@ -138,8 +152,7 @@ void Room::leave(const Peer* peer) {
     auto& m = self->members_;
     m.erase(std::remove_if(m.begin(), m.end(), [&](const Member& x) { return x.key == peer; }),
             m.end());
-    std::lock_guard lock(self->info_mu_);
-    self->info_clients_ = m.size();
+    self->members_changed();
   });
 }
 
@@ -173,9 +186,33 @@ void Room::close(std::uint16_t code, std::string reason) {
     for (auto& m : self->members_)
       if (auto p = m.peer.lock()) p->close_from_room(code, reason);
     self->members_.clear();
-    std::lock_guard lock(self->info_mu_);
-    self->info_clients_ = 0;
+    self->members_changed();
   });
+}
+
+void Room::members_changed() {
+  rebuild_shards();
+  std::lock_guard lock(info_mu_);
+  info_clients_ = members_.size();
+}
+
+void Room::rebuild_shards() {
+  std::vector<Shard> shards;
+  std::vector<Snapshot> lists;
+  for (const auto& m : members_) {
+    auto p = m.peer.lock();
+    if (!p) continue;
+    std::size_t i = 0;
+    while (i < shards.size() && shards[i].context != m.shard) ++i;
+    if (i == shards.size()) {
+      shards.push_back({m.shard, p->executor(), nullptr});
+      lists.emplace_back();
+    }
+    lists[i].push_back(m.peer);
+  }
+  for (std::size_t i = 0; i < shards.size(); ++i)
+    shards[i].members = std::make_shared<const Snapshot>(std::move(lists[i]));
+  shards_ = std::move(shards);
 }
 
 RoomInfo Room::info() const {

@@ -1,6 +1,8 @@
 #include "server/ws/session.hpp"
 
+#include <boost/asio/bind_allocator.hpp>
 #include <boost/asio/post.hpp>
+#include <boost/asio/recycling_allocator.hpp>
 
 #include <iostream>
 
@@ -10,9 +12,19 @@ namespace beast = boost::beast;
 namespace websocket = beast::websocket;
 namespace net = boost::asio;
 
+namespace {
+// Binds a completion handler to asio's per-thread recycling allocator: the operation state of
+// a read or write is reused instead of going through malloc on every frame.
+template <class Handler>
+auto recycled(Handler&& h) {
+  return net::bind_allocator(net::recycling_allocator<void>(), std::forward<Handler>(h));
+}
+}  // namespace
+
 Session::Session(net::ip::tcp::socket&& socket, Service& service, std::shared_ptr<rooms::Room> room,
                  proto::Role role, std::string remote)
-    : ws_(std::move(socket)),
+    : executor_(socket.get_executor()),
+      ws_(std::move(socket)),
       service_(service),
       room_(std::move(room)),
       role_(role),
@@ -28,10 +40,8 @@ Session::~Session() {
 
 void Session::run(beast::http::request<beast::http::string_body> req) {
   boost::system::error_code ignored;
-  beast::get_lowest_layer(ws_).socket().set_option(
-      net::socket_base::send_buffer_size(kSendBufferBytes), ignored);
-  beast::get_lowest_layer(ws_).socket().set_option(net::ip::tcp::no_delay(true), ignored);
-  beast::get_lowest_layer(ws_).expires_never();  // the websocket timeouts take over
+  ws_.next_layer().set_option(net::socket_base::send_buffer_size(kSendBufferBytes), ignored);
+  ws_.next_layer().set_option(net::ip::tcp::no_delay(true), ignored);
   ws_.set_option(websocket::stream_base::timeout{kHandshakeTimeout, kIdleTimeout, true});
   ws_.set_option(websocket::stream_base::decorator(
       [](websocket::response_type& res) { res.set(beast::http::field::server, "arabesque/0.1"); }));
@@ -50,7 +60,8 @@ void Session::on_accept(beast::error_code ec) {
 }
 
 void Session::do_read() {
-  ws_.async_read(buffer_, beast::bind_front_handler(&Session::on_read, shared_from_this()));
+  ws_.async_read(buffer_,
+                 recycled(beast::bind_front_handler(&Session::on_read, shared_from_this())));
 }
 
 void Session::on_read(beast::error_code ec, std::size_t bytes) {
@@ -110,10 +121,8 @@ void Session::deliver_text(std::shared_ptr<const std::string> text) {
   });
 }
 
-void Session::deliver_frame(std::shared_ptr<const rooms::Buffer> frame) {
-  net::post(ws_.get_executor(), [self = shared_from_this(), frame = std::move(frame)]() mutable {
-    self->enqueue(Item{nullptr, std::move(frame)});
-  });
+void Session::push_frame(const std::shared_ptr<const rooms::Buffer>& frame) {
+  enqueue(Item{nullptr, frame});
 }
 
 void Session::close_from_room(std::uint16_t code, std::string reason) {
@@ -161,7 +170,7 @@ void Session::do_write() {
   ws_.text(static_cast<bool>(in_flight_->text));
   const net::const_buffer b =
       in_flight_->text ? net::buffer(*in_flight_->text) : net::buffer(*in_flight_->frame);
-  ws_.async_write(b, beast::bind_front_handler(&Session::on_write, shared_from_this()));
+  ws_.async_write(b, recycled(beast::bind_front_handler(&Session::on_write, shared_from_this())));
 }
 
 void Session::on_write(beast::error_code ec, std::size_t bytes) {
@@ -200,8 +209,8 @@ void Session::close_with(std::uint16_t code, std::string reason) {
   close_timer_.async_wait([self = shared_from_this()](beast::error_code ec) {
     if (ec) return;  // cancelled: the close completed
     boost::system::error_code ignored;
-    beast::get_lowest_layer(self->ws_).socket().shutdown(net::socket_base::shutdown_both, ignored);
-    beast::get_lowest_layer(self->ws_).socket().close(ignored);
+    self->ws_.next_layer().shutdown(net::socket_base::shutdown_both, ignored);
+    self->ws_.next_layer().close(ignored);
   });
 }
 

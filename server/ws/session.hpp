@@ -1,9 +1,12 @@
 // One room WebSocket (proto/README.md): the hello, then frames and state messages out, control
 // messages in.
 //
-// Threading and lifetime: all work runs on the connection's strand (the socket's executor);
-// the room reaches the session only through Peer, whose methods post to that strand. The
-// session keeps itself alive with shared_from_this while an operation is pending.
+// Threading and lifetime: all work runs on the socket's executor, one I/O shard run by a single
+// thread (server/io_pool.hpp), so the session needs no strand; the room reaches the session
+// only through Peer: text and closes are posted to that executor, frames are pushed on it by
+// the room's per-shard fan-out. The session keeps itself alive with shared_from_this while an
+// operation is pending; its reads and writes allocate their operation state from asio's
+// per-thread recycling allocator.
 //
 // Limits (README section 5):
 //  - inbound messages over proto::kMaxControlBytes: close 1009; a text message that is not
@@ -53,7 +56,8 @@ class Session : public rooms::Peer, public std::enable_shared_from_this<Session>
   void run(boost::beast::http::request<boost::beast::http::string_body> req);
 
   void deliver_text(std::shared_ptr<const std::string> text) override;
-  void deliver_frame(std::shared_ptr<const rooms::Buffer> frame) override;
+  void push_frame(const std::shared_ptr<const rooms::Buffer>& frame) override;
+  boost::asio::any_io_executor executor() const override { return executor_; }
   void close_from_room(std::uint16_t code, std::string reason) override;
 
  private:
@@ -72,7 +76,8 @@ class Session : public rooms::Peer, public std::enable_shared_from_this<Session>
   void close_with(std::uint16_t code, std::string reason);
   void fail(boost::beast::error_code ec, const char* what);
 
-  boost::beast::websocket::stream<boost::beast::tcp_stream> ws_;
+  const boost::asio::any_io_executor executor_;
+  boost::beast::websocket::stream<boost::asio::ip::tcp::socket> ws_;
   boost::beast::flat_buffer buffer_;
   Service& service_;
   std::shared_ptr<rooms::Room> room_;

@@ -1,0 +1,32 @@
+#include "server/io_pool.hpp"
+
+#include <thread>
+
+namespace server {
+
+IoPool::IoPool(std::size_t threads) {
+  if (threads == 0) threads = 1;
+  for (std::size_t i = 0; i < threads; ++i) {
+    // concurrency hint 1: one thread runs each context, so asio may skip some locking
+    contexts_.push_back(std::make_unique<boost::asio::io_context>(1));
+    guards_.push_back(boost::asio::make_work_guard(*contexts_.back()));
+  }
+}
+
+boost::asio::io_context& IoPool::next() {
+  return *contexts_[next_.fetch_add(1, std::memory_order_relaxed) % contexts_.size()];
+}
+
+void IoPool::run() {
+  std::vector<std::thread> threads;
+  for (std::size_t i = 1; i < contexts_.size(); ++i)
+    threads.emplace_back([c = contexts_[i].get()] { c->run(); });
+  contexts_[0]->run();
+  for (auto& t : threads) t.join();
+}
+
+void IoPool::stop() {
+  for (auto& c : contexts_) c->stop();
+}
+
+}  // namespace server

@@ -1,0 +1,38 @@
+// The service's I/O threads: one io_context per thread (a "shard"), each run by exactly one
+// thread. Everything bound to one shard's executor (a connection's socket, a room's timer)
+// therefore runs serialized on that thread without locks, and a room hands a frame to all of
+// its sockets on one shard with a single post (server/rooms/room.hpp).
+//
+// Contract: the contexts exist from construction to destruction; next() and stop() may be
+// called from any thread; run() blocks until stop() and every thread has ended.
+#pragma once
+
+#include <boost/asio/executor_work_guard.hpp>
+#include <boost/asio/io_context.hpp>
+
+#include <atomic>
+#include <cstddef>
+#include <memory>
+#include <vector>
+
+namespace server {
+
+class IoPool {
+ public:
+  explicit IoPool(std::size_t threads);  // 1..64 shards
+  std::size_t size() const { return contexts_.size(); }
+  boost::asio::io_context& context(std::size_t shard) { return *contexts_[shard]; }
+  // The shard for a new connection or room, round robin.
+  boost::asio::io_context& next();
+  // Runs shard 0 on the calling thread and every other shard on a thread of its own.
+  void run();
+  void stop();
+
+ private:
+  using Guard = boost::asio::executor_work_guard<boost::asio::io_context::executor_type>;
+  std::vector<std::unique_ptr<boost::asio::io_context>> contexts_;
+  std::vector<Guard> guards_;  // keep a shard running while it has nothing to do
+  std::atomic<std::size_t> next_{0};
+};
+
+}  // namespace server
