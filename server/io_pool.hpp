@@ -23,7 +23,8 @@ class IoPool {
   std::size_t size() const { return contexts_.size(); }
   boost::asio::io_context& context(std::size_t shard) { return *contexts_[shard]; }
   // The shard for a new connection or room, round robin.
-  boost::asio::io_context& next();
+  boost::asio::io_context& next() { return context(next_index()); }
+  std::size_t next_index();
   // Runs shard 0 on the calling thread and every other shard on a thread of its own.
   void run();
   void stop();

@@ -228,9 +228,12 @@ Response create_room(Service& s, const Request& req) {
   auto compiled = s.compiled(*rev);
   if (!compiled)
     return problem_for(req, 500, "Internal Server Error", "the stored score no longer compiles");
-  auto room = std::make_shared<rooms::Room>(s.io.next().get_executor(), new_id("r-"),
-                                            proto::ScoreRef{rev->id, rev->revision, rev->title},
-                                            compiled, tick, s.metrics);
+  // rooms are spread over the I/O shards; each shard's rooms tick at their own phase
+  const std::size_t shard = s.io.next_index();
+  auto room = std::make_shared<rooms::Room>(
+      s.io.context(shard).get_executor(), new_id("r-"),
+      proto::ScoreRef{rev->id, rev->revision, rev->title}, compiled, tick, s.metrics,
+      static_cast<double>(shard) / static_cast<double>(s.io.size()));
   if (!s.rooms.add(room))
     return problem_for(req, 503, "Service Unavailable",
                        "the service has its maximum number of rooms (" +

@@ -181,7 +181,16 @@ void Session::upgrade() {
   log(101, 0);
   handed_over_ = true;
   stream_.expires_never();
-  std::make_shared<ws::Session>(stream_.release_socket(), service_, std::move(room), role, remote_)
+  // The socket moves to the room's I/O shard: a room's clock and all of its sockets then run on
+  // one thread, and its frame reaches every socket without crossing threads.
+  auto socket = stream_.release_socket();
+  boost::system::error_code ec;
+  const auto protocol = socket.local_endpoint(ec).protocol();
+  if (ec) return;  // the peer is already gone; dropping the socket closes it
+  const auto fd = socket.release(ec);
+  if (ec) return;
+  net::ip::tcp::socket moved(room->executor(), protocol, fd);
+  std::make_shared<ws::Session>(std::move(moved), service_, std::move(room), role, remote_)
       ->run(parser_->release());
 }
 

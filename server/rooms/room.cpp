@@ -20,13 +20,15 @@ std::uint64_t realtime_us() {
 }  // namespace
 
 Room::Room(net::any_io_executor ex, std::string id, proto::ScoreRef score,
-           std::shared_ptr<const scores::Compiled> compiled, double tick_rate, Metrics& metrics)
+           std::shared_ptr<const scores::Compiled> compiled, double tick_rate, Metrics& metrics,
+           double phase)
     : strand_(net::make_strand(ex)),
       timer_(strand_),
       id_(std::move(id)),
       score_(std::move(score)),
       compiled_(std::move(compiled)),
       tick_rate_(tick_rate),
+      phase_(phase),
       metrics_(metrics),
       clock_(compiled_->timeline, realtime_us()),
       sample_(engine::skeleton::kJointCount),
@@ -36,13 +38,16 @@ std::uint64_t Room::now_us() const { return realtime_us(); }
 
 void Room::start() {
   net::post(strand_, [self = shared_from_this()] {
-    // Ticks are aligned to a grid of the period on the steady clock, so rooms of one rate tick
-    // together: a shard then wakes once per period for all of its rooms and the sockets'
-    // writes go out in one burst (fewer wake-ups of the shard and of the receivers).
+    // Ticks are aligned to a grid of the period on the steady clock (offset by the phase), so
+    // rooms of one rate and phase tick together: a shard then wakes once per period for all of
+    // its rooms and the sockets' writes go out in one burst (fewer wake-ups of the shard and of
+    // the receivers).
     const auto period = std::chrono::duration_cast<std::chrono::steady_clock::duration>(
         std::chrono::duration<double>(1.0 / self->tick_rate_));
-    const auto now = std::chrono::steady_clock::now().time_since_epoch();
-    self->next_tick_ = std::chrono::steady_clock::time_point(now - now % period);
+    const auto offset = std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+        std::chrono::duration<double>(self->phase_ / self->tick_rate_));
+    const auto now = std::chrono::steady_clock::now().time_since_epoch() - offset;
+    self->next_tick_ = std::chrono::steady_clock::time_point(now - now % period + offset);
     self->tick();
   });
 }

@@ -9,11 +9,13 @@
 //  - Each tick (1 / tick_rate s, drift-free) the room samples every chosen dancer once, encodes
 //    the frame once, and hands the same immutable buffer to every member: all members get the
 //    same frame_index for a tick (a slow member may skip frames, never get different ones).
-//  - Fan-out: members are grouped by the I/O shard their socket runs on (server/io_pool.hpp).
-//    Per tick the room makes one post per shard that has members (inline for its own shard),
-//    carrying the frame and an immutable snapshot of that shard's members; on the shard the
-//    frame is pushed to each member directly. Nothing per tick grows with the number of
-//    sockets beyond that push and the socket's own write. Snapshots are rebuilt on join/leave.
+//  - Fan-out: members are grouped by the I/O shard their socket runs on (server/io_pool.hpp);
+//    the service moves a room's sockets to the room's own shard, so normally there is one
+//    group and the frame is pushed inline. Per tick the room makes one dispatch per shard that
+//    has members (inline for its own shard), carrying the frame and an immutable snapshot of
+//    that shard's members; on the shard the frame is pushed to each member directly. Nothing
+//    per tick grows with the number of sockets beyond that push and the socket's own write.
+//    Snapshots are rebuilt on join/leave.
 #pragma once
 
 #include <boost/asio/any_io_executor.hpp>
@@ -65,8 +67,12 @@ inline constexpr std::size_t kMaxClientsPerRoom = 64;
 
 class Room : public std::enable_shared_from_this<Room> {
  public:
+  // `ex`: the room's I/O shard (server/io_pool.hpp); its WebSockets are moved there too.
+  // `phase` in [0, 1): where in each period the room ticks, as a fraction of the period (rooms
+  // on different shards tick at different phases, so their bursts of writes do not coincide).
   Room(boost::asio::any_io_executor ex, std::string id, proto::ScoreRef score,
-       std::shared_ptr<const scores::Compiled> compiled, double tick_rate, Metrics& metrics);
+       std::shared_ptr<const scores::Compiled> compiled, double tick_rate, Metrics& metrics,
+       double phase = 0.0);
 
   void start();  // starts the tick timer
   // Adds a member: it gets the hello now and frames from the next tick. A full room closes
@@ -80,6 +86,8 @@ class Room : public std::enable_shared_from_this<Room> {
   void close(std::uint16_t code, std::string reason);
 
   RoomInfo info() const;  // any thread
+  // The shard the room runs on (any thread).
+  boost::asio::any_io_executor executor() const { return strand_.get_inner_executor(); }
   const std::string& id() const { return id_; }
   const std::string& score_id() const { return score_.id; }
 
@@ -108,6 +116,7 @@ class Room : public std::enable_shared_from_this<Room> {
   const proto::ScoreRef score_;
   const std::shared_ptr<const scores::Compiled> compiled_;
   const double tick_rate_;
+  const double phase_;
   Metrics& metrics_;
   Clock clock_;
   std::vector<Member> members_;

@@ -36,6 +36,7 @@ Session::~Session() {
   if (accepted_) service_.metrics.sockets--;
   if (joined_) room_->leave(this);
   service_.metrics.queued_bytes -= static_cast<std::int64_t>(queued_bytes_);
+  flush_metrics();
 }
 
 void Session::run(beast::http::request<beast::http::string_body> req) {
@@ -133,8 +134,10 @@ void Session::close_from_room(std::uint16_t code, std::string reason) {
 
 void Session::enqueue(Item item) {
   if (closing_ || !accepted_) return;
-  const auto now = std::chrono::steady_clock::now();
-  if (in_flight_ && now - write_started_ > kWriteStall) {
+  // nothing waiting and nothing being written: write it now (the common case for a tablet
+  // that keeps up; the send-queue gauge is not touched)
+  if (!in_flight_ && queue_.empty()) return start_write(std::move(item));
+  if (in_flight_ && std::chrono::steady_clock::now() - write_started_ > kWriteStall) {
     service_.metrics.too_slow_closes++;
     return close_with(static_cast<std::uint16_t>(proto::ErrorCode::too_slow),
                       "not reading fast enough");
@@ -159,13 +162,10 @@ void Session::enqueue(Item item) {
   queued_bytes_ += item.size();
   service_.metrics.queued_bytes += static_cast<std::int64_t>(item.size());
   queue_.push_back(std::move(item));
-  do_write();
 }
 
-void Session::do_write() {
-  if (in_flight_ || queue_.empty() || closing_) return;
-  in_flight_ = std::move(queue_.front());
-  queue_.pop_front();
+void Session::start_write(Item item) {
+  in_flight_ = std::move(item);
   write_started_ = std::chrono::steady_clock::now();
   ws_.text(static_cast<bool>(in_flight_->text));
   const net::const_buffer b =
@@ -173,19 +173,32 @@ void Session::do_write() {
   ws_.async_write(b, recycled(beast::bind_front_handler(&Session::on_write, shared_from_this())));
 }
 
+void Session::write_next() {
+  if (in_flight_ || queue_.empty() || closing_) return;
+  Item next = std::move(queue_.front());
+  queue_.pop_front();
+  queued_bytes_ -= next.size();
+  service_.metrics.queued_bytes -= static_cast<std::int64_t>(next.size());
+  if (next.text) queued_text_ -= next.size();
+  start_write(std::move(next));
+}
+
 void Session::on_write(beast::error_code ec, std::size_t bytes) {
-  const std::size_t size = in_flight_->size();
-  queued_bytes_ -= size;
-  service_.metrics.queued_bytes -= static_cast<std::int64_t>(size);
-  if (in_flight_->text) {
-    queued_text_ -= size;
-  } else if (!ec) {
-    service_.metrics.frames_sent++;
+  if (!ec) {
+    if (in_flight_->frame) ++unflushed_frames_;
+    unflushed_bytes_ += bytes;
+    if (unflushed_frames_ >= kMetricsBatch) flush_metrics();
   }
-  if (!ec) service_.metrics.bytes_sent += static_cast<std::int64_t>(bytes);
   in_flight_.reset();
   if (ec) return fail(ec, "write");
-  do_write();
+  write_next();
+}
+
+void Session::flush_metrics() {
+  service_.metrics.frames_sent += unflushed_frames_;
+  service_.metrics.bytes_sent += unflushed_bytes_;
+  unflushed_frames_ = 0;
+  unflushed_bytes_ = 0;
 }
 
 void Session::close_with(std::uint16_t code, std::string reason) {

@@ -13,8 +13,8 @@
 //    UTF-8: 1007; a binary message: 1008 (Beast checks the first two while reading);
 //  - control messages: a token bucket (burst kRateBurst, kRatePerSecond refill); over it, an
 //    error 4006 each; kMaxRateLimited of those in a row: close 1008;
-//  - the send queue: JSON is never dropped; at most one frame waits (a newer one replaces it and
-//    counts as dropped). Past kMaxQueuedText bytes of JSON, or a write stalled for kWriteStall:
+//  - the send queue: JSON is never dropped; at most one frame waits behind the write in flight
+//    (a newer one replaces it and counts as dropped). Past kMaxQueuedText bytes of JSON, or a write stalled for kWriteStall:
 //    close 4103 too_slow; a close that does not complete in kCloseTimeout drops the TCP
 //    connection.
 //  - handshake timeout kHandshakeTimeout; idle: a ping after kIdleTimeout / 2 of silence, the
@@ -45,6 +45,7 @@ inline constexpr std::size_t kMaxQueuedText = 1u << 20;  // bytes of JSON waitin
 inline constexpr double kRateBurst = 20, kRatePerSecond = 10;
 inline constexpr int kMaxRateLimited = 20;
 inline constexpr int kSendBufferBytes = 64 * 1024;  // SO_SNDBUF of a room socket
+inline constexpr std::int64_t kMetricsBatch = 32;   // frames per flush of the sent counters
 
 class Session : public rooms::Peer, public std::enable_shared_from_this<Session> {
  public:
@@ -71,8 +72,10 @@ class Session : public rooms::Peer, public std::enable_shared_from_this<Session>
   void on_read(boost::beast::error_code ec, std::size_t bytes);
   void on_text(std::string text);
   void enqueue(Item item);
-  void do_write();
+  void start_write(Item item);
+  void write_next();
   void on_write(boost::beast::error_code ec, std::size_t bytes);
+  void flush_metrics();
   void close_with(std::uint16_t code, std::string reason);
   void fail(boost::beast::error_code ec, const char* what);
 
@@ -85,11 +88,15 @@ class Session : public rooms::Peer, public std::enable_shared_from_this<Session>
   const std::string remote_;
   boost::asio::steady_timer close_timer_;
 
-  std::deque<Item> queue_;  // waiting, not yet written
+  std::deque<Item> queue_;  // waiting behind the write in flight
   std::optional<Item> in_flight_;
   std::chrono::steady_clock::time_point write_started_;
-  std::size_t queued_bytes_ = 0;
-  std::size_t queued_text_ = 0;
+  std::size_t queued_bytes_ = 0;  // bytes in queue_ (the arabesque_ws_queued_bytes gauge)
+  std::size_t queued_text_ = 0;   // bytes of JSON in queue_
+  // frames and bytes written but not yet added to the shared counters (flushed every
+  // kMetricsBatch frames and when the session ends, so the shards do not contend per frame)
+  std::int64_t unflushed_frames_ = 0;
+  std::int64_t unflushed_bytes_ = 0;
   bool accepted_ = false;
   bool closing_ = false;
   bool joined_ = false;
