@@ -1,7 +1,8 @@
 # Two commands do everything on a fresh Debian 12 machine:
 #   make run    install what is missing, build, start the service with the bundled scores
 #   make test   install what is missing, build, run every test (plain and sanitized builds)
-# Other targets: build, asan, fuzz (long libFuzzer run), fuzz-smoke, bench, clean.
+# Other targets: build, asan, fuzz (long libFuzzer run), fuzz-smoke, bench, load (the capacity
+# run, ~15 min: tests/load/capacity.mjs), clean.
 
 JOBS        ?= $(shell nproc)
 BUILD       ?= build
@@ -10,7 +11,7 @@ FUZZ_BUILD  ?= build-fuzz
 FUZZ_SECONDS ?= 600
 CMAKE_GEN   := -G Ninja
 
-.PHONY: all setup build asan test test-plain test-asan fuzz fuzz-smoke bench run clean
+.PHONY: all setup build asan test test-plain test-asan fuzz fuzz-smoke bench load run clean
 
 all: build
 
@@ -57,6 +58,10 @@ test: test-plain test-asan fuzz-smoke
 
 bench: build
 	scripts/bench.sh $(BUILD)
+
+# The service's capacity against the Node peer under arabesque-load (README, "Benchmarks").
+load: build
+	node tests/load/capacity.mjs --build $(BUILD)
 
 run: build
 	$(BUILD)/server/arabesque serve

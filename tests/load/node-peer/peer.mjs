@@ -88,13 +88,14 @@ function tick() {
   }
 }
 
-// drift-free: tick n is due at start + n × period; a late tick is not repeated
+// drift-free: tick n is due at start + n × period; ticks whose time has passed are skipped,
+// not sent in a burst
 const start = performance.now();
-let n = 0;
+let n = 1;
 function loop() {
   tick();
   const now = performance.now();
-  n = Math.max(n + 1, Math.floor((now - start) / periodMs));
+  n = Math.max(n + 1, Math.floor((now - start) / periodMs) + 1);
   setTimeout(loop, Math.max(0, start + n * periodMs - now));
 }
 
