@@ -17,6 +17,10 @@ std::size_t IoPool::next_index() {
   return next_.fetch_add(1, std::memory_order_relaxed) % contexts_.size();
 }
 
+std::size_t IoPool::next_room_index() {
+  return next_room_.fetch_add(1, std::memory_order_relaxed) % contexts_.size();
+}
+
 void IoPool::run() {
   std::vector<std::thread> threads;
   for (std::size_t i = 1; i < contexts_.size(); ++i)

@@ -22,9 +22,12 @@ class IoPool {
   explicit IoPool(std::size_t threads);  // 1..64 shards
   std::size_t size() const { return contexts_.size(); }
   boost::asio::io_context& context(std::size_t shard) { return *contexts_[shard]; }
-  // The shard for a new connection or room, round robin.
+  // The shard for a new connection, round robin.
   boost::asio::io_context& next() { return context(next_index()); }
   std::size_t next_index();
+  // The shard for a new room: round robin over rooms alone, so rooms spread evenly whatever
+  // the connections did.
+  std::size_t next_room_index();
   // Runs shard 0 on the calling thread and every other shard on a thread of its own.
   void run();
   void stop();
@@ -34,6 +37,7 @@ class IoPool {
   std::vector<std::unique_ptr<boost::asio::io_context>> contexts_;
   std::vector<Guard> guards_;  // keep a shard running while it has nothing to do
   std::atomic<std::size_t> next_{0};
+  std::atomic<std::size_t> next_room_{0};
 };
 
 }  // namespace server

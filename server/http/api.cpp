@@ -229,7 +229,7 @@ Response create_room(Service& s, const Request& req) {
   if (!compiled)
     return problem_for(req, 500, "Internal Server Error", "the stored score no longer compiles");
   // rooms are spread over the I/O shards; each shard's rooms tick at their own phase
-  const std::size_t shard = s.io.next_index();
+  const std::size_t shard = s.io.next_room_index();
   auto room = std::make_shared<rooms::Room>(
       s.io.context(shard).get_executor(), new_id("r-"),
       proto::ScoreRef{rev->id, rev->revision, rev->title}, compiled, tick, s.metrics,

@@ -26,6 +26,16 @@ TEST(IoPool, NextGoesRoundRobinOverEveryShard) {
   }
 }
 
+TEST(IoPool, RoomsGoRoundRobinWhateverTheConnectionsDid) {
+  IoPool pool(2);
+  EXPECT_EQ(pool.next_room_index(), 0u);
+  pool.next();
+  pool.next();
+  pool.next();
+  EXPECT_EQ(pool.next_room_index(), 1u);
+  EXPECT_EQ(pool.next_room_index(), 0u);
+}
+
 TEST(IoPool, ZeroThreadsMeansOne) { EXPECT_EQ(IoPool(0).size(), 1u); }
 
 // Each shard runs on one thread of its own: handlers of one shard always see the same thread,

@@ -5,7 +5,9 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <map>
 #include <thread>
 
 #include <nlohmann/json.hpp>
@@ -237,6 +239,63 @@ TEST_F(Ws, ControlReachesEveryViewerWithinOneTick) {
     last_seq = json::parse(*std::optional<std::string>(step.message)).contains("id") ? last_seq + 1
                                                                                      : last_seq;
   }
+}
+
+// With several I/O shards (server/io_pool.hpp) rooms are spread over them and each room's
+// sockets are moved to its shard: every socket of a room gets the same bytes for a frame index,
+// with no index skipped for a reader that keeps up, in every room; and rooms on different
+// shards tick at different phases of the period.
+TEST(WsShards, EveryRoomOnEveryShardStreamsOneFramePerTickToAllItsSockets) {
+  TempDir data;
+  ServerProcess server(data.path(), {"--threads", "3"});
+  constexpr int kRooms = 3, kSockets = 4, kFrames = 15;
+  std::vector<Room> rooms;
+  std::vector<std::vector<std::unique_ptr<WsClient>>> clients(kRooms);
+  for (int r = 0; r < kRooms; ++r) {
+    rooms.push_back(make_room(server.port(), 60));
+    for (int c = 0; c < kSockets; ++c) {
+      clients[r].push_back(std::make_unique<WsClient>(server.port(), "/ws/rooms/" + rooms[r].room));
+      ASSERT_TRUE(clients[r].back()->read_type("hello"));
+    }
+  }
+  std::vector<double> phase_us(kRooms);
+  for (int r = 0; r < kRooms; ++r) {
+    SCOPED_TRACE(rooms[r].room);
+    // frame index -> bytes, from the first socket; the others must agree byte for byte
+    std::map<std::uint32_t, std::string> seen;
+    std::vector<std::uint64_t> sends;
+    for (int c = 0; c < kSockets; ++c) {
+      std::optional<std::uint32_t> prev;
+      for (int i = 0; i < kFrames; ++i) {
+        auto m = next_frame(*clients[r][c]);
+        ASSERT_TRUE(m);
+        const auto f = decode(*m);
+        if (prev) EXPECT_EQ(f.header().frame_index, *prev + 1);
+        prev = f.header().frame_index;
+        if (c == 0) {
+          seen[f.header().frame_index] = m->data;
+          sends.push_back(f.header().send_time_us);
+        } else if (auto it = seen.find(f.header().frame_index); it != seen.end()) {
+          EXPECT_EQ(it->second, m->data) << "frame " << f.header().frame_index;
+        }
+      }
+    }
+    // the room's phase: the median of its send times modulo the period
+    std::vector<double> mods;
+    for (auto t : sends) mods.push_back(std::fmod(static_cast<double>(t), 1e6 / 60.0));
+    std::sort(mods.begin(), mods.end());
+    phase_us[r] = mods[mods.size() / 2];
+  }
+  // rooms 0, 1, 2 went to shards 0, 1, 2 (round robin), a third of a period apart; the send
+  // time is taken on another clock than the tick grid, so only the spread is checked
+  const double period = 1e6 / 60.0;
+  auto circular = [&](double a, double b) {
+    const double d = std::fabs(a - b);
+    return std::min(d, period - d);
+  };
+  EXPECT_GT(circular(phase_us[0], phase_us[1]), period / 6);
+  EXPECT_GT(circular(phase_us[1], phase_us[2]), period / 6);
+  EXPECT_GT(circular(phase_us[0], phase_us[2]), period / 6);
 }
 
 TEST_F(Ws, AViewerCannotControlAndBadControlGetsErrors) {
