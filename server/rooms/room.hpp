@@ -44,7 +44,8 @@ using Buffer = std::vector<std::uint8_t>;
 class Peer {
  public:
   virtual ~Peer() = default;
-  // JSON text (hello, state, error): must be delivered, in order, never dropped.
+  // JSON text (hello, state, error): must be delivered, in order with each other and with the
+  // frames pushed after it, never dropped.
   virtual void deliver_text(std::shared_ptr<const std::string> text) = 0;
   // A binary frame, called on executor() only: may replace an undelivered older frame (latest
   // wins).

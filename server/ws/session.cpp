@@ -1,6 +1,7 @@
 #include "server/ws/session.hpp"
 
 #include <boost/asio/bind_allocator.hpp>
+#include <boost/asio/dispatch.hpp>
 #include <boost/asio/post.hpp>
 #include <boost/asio/recycling_allocator.hpp>
 
@@ -116,8 +117,11 @@ void Session::on_text(std::string text) {
   room_->control(shared_from_this(), std::move(*parsed.control));
 }
 
+// Dispatched, not posted: called from the room on this session's own shard it runs at once, so
+// a state message is queued before the next tick's frame (which the room pushes inline); from
+// another thread it is posted, in the same FIFO as that room's frames.
 void Session::deliver_text(std::shared_ptr<const std::string> text) {
-  net::post(ws_.get_executor(), [self = shared_from_this(), text = std::move(text)]() mutable {
+  net::dispatch(ws_.get_executor(), [self = shared_from_this(), text = std::move(text)]() mutable {
     self->enqueue(Item{std::move(text), nullptr});
   });
 }
@@ -127,7 +131,7 @@ void Session::push_frame(const std::shared_ptr<const rooms::Buffer>& frame) {
 }
 
 void Session::close_from_room(std::uint16_t code, std::string reason) {
-  net::post(ws_.get_executor(), [self = shared_from_this(), code, reason = std::move(reason)] {
+  net::dispatch(ws_.get_executor(), [self = shared_from_this(), code, reason = std::move(reason)] {
     self->close_with(code, reason);
   });
 }
