@@ -2,7 +2,7 @@
 #   make run    install what is missing, build, start the service with the bundled scores
 #   make test   install what is missing, build, run every test (plain and sanitized builds)
 # Other targets: build, asan, fuzz (long libFuzzer run), fuzz-smoke, bench, load (the capacity
-# run, ~15 min: tests/load/capacity.mjs), clean.
+# run, ~20 min: tests/load/capacity.mjs), clean.
 
 JOBS        ?= $(shell nproc)
 BUILD       ?= build
