@@ -13,8 +13,8 @@ IoPool::IoPool(std::size_t threads) {
   }
 }
 
-std::size_t IoPool::next_index() {
-  return next_.fetch_add(1, std::memory_order_relaxed) % contexts_.size();
+boost::asio::io_context& IoPool::next() {
+  return *contexts_[next_.fetch_add(1, std::memory_order_relaxed) % contexts_.size()];
 }
 
 std::size_t IoPool::next_room_index() {

@@ -1,7 +1,7 @@
 // The service's I/O threads: one io_context per thread (a "shard"), each run by exactly one
 // thread. Everything bound to one shard's executor (a connection's socket, a room's timer)
-// therefore runs serialized on that thread without locks, and a room hands a frame to all of
-// its sockets on one shard with a single post (server/rooms/room.hpp).
+// therefore runs serialized on that thread without locks; a room and its sockets share one
+// shard, so the room hands its frame to each socket directly (server/rooms/room.hpp).
 //
 // Contract: the contexts exist from construction to destruction; next() and stop() may be
 // called from any thread; run() blocks until stop() and every thread has ended.
@@ -23,8 +23,7 @@ class IoPool {
   std::size_t size() const { return contexts_.size(); }
   boost::asio::io_context& context(std::size_t shard) { return *contexts_[shard]; }
   // The shard for a new connection, round robin.
-  boost::asio::io_context& next() { return context(next_index()); }
-  std::size_t next_index();
+  boost::asio::io_context& next();
   // The shard for a new room: round robin over rooms alone, so rooms spread evenly whatever
   // the connections did.
   std::size_t next_room_index();

@@ -1,9 +1,6 @@
 #include "server/rooms/room.hpp"
 
-#include <boost/asio/dispatch.hpp>
-#include <boost/asio/execution/context.hpp>
 #include <boost/asio/post.hpp>
-#include <boost/asio/query.hpp>
 
 #include <algorithm>
 
@@ -77,11 +74,11 @@ void Room::tick() {
   members_.erase(std::remove_if(members_.begin(), members_.end(),
                                 [](const Member& m) { return m.peer.expired(); }),
                  members_.end());
-  if (members_.size() != before) members_changed();
+  if (members_.size() != before) update_info();
   if (!members_.empty()) {
     const auto chosen = clock_.chosen();
     rotations_.resize(chosen.size());
-    std::vector<proto::DancerPose> poses(chosen.size());
+    poses_.resize(chosen.size());
     engine::motion::EffortOverride eo;
     if (st.effort.weight) eo.weight = static_cast<float>(*st.effort.weight);
     if (st.effort.time) eo.time = static_cast<float>(*st.effort.time);
@@ -91,9 +88,9 @@ void Room::tick() {
       compiled_->motion.sample(chosen[i], t, eo, sample_, root);
       for (std::size_t j = 0; j < engine::skeleton::kJointCount; ++j)
         rotations_[i][j] = {sample_[j].x, sample_[j].y, sample_[j].z, sample_[j].w};
-      poses[i].dancer = static_cast<std::uint8_t>(chosen[i]);
-      poses[i].root = {root.x, root.y, root.z};
-      poses[i].rotations = rotations_[i];
+      poses_[i].dancer = static_cast<std::uint8_t>(chosen[i]);
+      poses_[i].root = {root.x, root.y, root.z};
+      poses_[i].rotations = rotations_[i];
     }
     proto::FrameHeader h;
     h.flags = static_cast<std::uint16_t>((st.playing ? proto::kFlagPlaying : 0) |
@@ -103,14 +100,11 @@ void Room::tick() {
     h.send_time_us = now_us();
     auto buf =
         std::make_shared<Buffer>(proto::frame_size(chosen.size(), engine::skeleton::kJointCount));
-    const auto r = proto::encode_frame(h, engine::skeleton::kJointCount, poses, *buf);
+    const auto r = proto::encode_frame(h, engine::skeleton::kJointCount, poses_, *buf);
     if (r) {
       std::shared_ptr<const Buffer> frame = std::move(buf);
-      for (const auto& sh : shards_)
-        net::dispatch(sh.executor, [members = sh.members, frame] {
-          for (const auto& w : *members)
-            if (auto p = w.lock()) p->push_frame(frame);
-        });
+      for (const auto& m : members_)
+        if (auto p = m.peer.lock()) p->push_frame(frame);
       discontinuity_ = false;
     }
   }
@@ -146,9 +140,8 @@ void Room::join(std::shared_ptr<Peer> peer, proto::Role role) {
     h.state.time = self->clock_.time_at(self->now_us());
     h.state.at_us = std::max(h.state.at_us, self->now_us());
     peer->deliver_text(std::make_shared<const std::string>(proto::hello_json(h)));
-    const void* shard = &net::query(peer->executor(), net::execution::context);
-    self->members_.push_back({peer, peer.get(), shard});
-    self->members_changed();
+    self->members_.push_back({peer, peer.get()});
+    self->update_info();
   });
 }
 
@@ -157,7 +150,7 @@ void Room::leave(const Peer* peer) {
     auto& m = self->members_;
     m.erase(std::remove_if(m.begin(), m.end(), [&](const Member& x) { return x.key == peer; }),
             m.end());
-    self->members_changed();
+    self->update_info();
   });
 }
 
@@ -191,33 +184,13 @@ void Room::close(std::uint16_t code, std::string reason) {
     for (auto& m : self->members_)
       if (auto p = m.peer.lock()) p->close_from_room(code, reason);
     self->members_.clear();
-    self->members_changed();
+    self->update_info();
   });
 }
 
-void Room::members_changed() {
-  rebuild_shards();
+void Room::update_info() {
   std::lock_guard lock(info_mu_);
   info_clients_ = members_.size();
-}
-
-void Room::rebuild_shards() {
-  std::vector<Shard> shards;
-  std::vector<Snapshot> lists;
-  for (const auto& m : members_) {
-    auto p = m.peer.lock();
-    if (!p) continue;
-    std::size_t i = 0;
-    while (i < shards.size() && shards[i].context != m.shard) ++i;
-    if (i == shards.size()) {
-      shards.push_back({m.shard, p->executor(), nullptr});
-      lists.emplace_back();
-    }
-    lists[i].push_back(m.peer);
-  }
-  for (std::size_t i = 0; i < shards.size(); ++i)
-    shards[i].members = std::make_shared<const Snapshot>(std::move(lists[i]));
-  shards_ = std::move(shards);
 }
 
 RoomInfo Room::info() const {

@@ -5,17 +5,14 @@
 //    called from any thread. A room is owned by the Registry (shared_ptr) and keeps itself
 //    alive while its timer runs (shared_from_this).
 //  - Members are Peers (the WebSocket sessions), held weakly: a peer that went away is simply
-//    skipped and pruned. Peer methods must not block.
+//    skipped and pruned. A room runs on one I/O shard (server/io_pool.hpp), a single thread,
+//    and its peers' sockets run on that same shard (the service moves a socket there at the
+//    upgrade), so the room calls Peer methods directly, in order; they must not block.
 //  - Each tick (1 / tick_rate s, drift-free) the room samples every chosen dancer once, encodes
 //    the frame once, and hands the same immutable buffer to every member: all members get the
 //    same frame_index for a tick (a slow member may skip frames, never get different ones).
-//  - Fan-out: members are grouped by the I/O shard their socket runs on (server/io_pool.hpp);
-//    the service moves a room's sockets to the room's own shard, so normally there is one
-//    group and the frame is pushed inline. Per tick the room makes one dispatch per shard that
-//    has members (inline for its own shard), carrying the frame and an immutable snapshot of
-//    that shard's members; on the shard the frame is pushed to each member directly. Nothing
-//    per tick grows with the number of sockets beyond that push and the socket's own write.
-//    Snapshots are rebuilt on join/leave.
+//  - Nothing per tick grows with the number of sockets beyond pushing the shared frame to each
+//    member and that socket's own write.
 #pragma once
 
 #include <boost/asio/any_io_executor.hpp>
@@ -41,17 +38,14 @@ namespace server::rooms {
 
 using Buffer = std::vector<std::uint8_t>;
 
+// A member of a room. Every method is called on the room's shard, which is also the peer's.
 class Peer {
  public:
   virtual ~Peer() = default;
-  // JSON text (hello, state, error): must be delivered, in order with each other and with the
-  // frames pushed after it, never dropped.
+  // JSON text (hello, state, error): delivered in call order with the frames, never dropped.
   virtual void deliver_text(std::shared_ptr<const std::string> text) = 0;
-  // A binary frame, called on executor() only: may replace an undelivered older frame (latest
-  // wins).
+  // A binary frame: may replace an undelivered older frame (latest wins).
   virtual void push_frame(const std::shared_ptr<const Buffer>& frame) = 0;
-  // The executor of the peer's socket: one I/O shard, run by a single thread.
-  virtual boost::asio::any_io_executor executor() const = 0;
   // The room ends: close the socket with `code` (4100 room_closed, 1001 going away).
   virtual void close_from_room(std::uint16_t code, std::string reason) = 0;
 };
@@ -96,16 +90,8 @@ class Room : public std::enable_shared_from_this<Room> {
   struct Member {
     std::weak_ptr<Peer> peer;
     const Peer* key;
-    const void* shard;  // the execution context of the peer's socket
   };
-  using Snapshot = std::vector<std::weak_ptr<Peer>>;
-  struct Shard {
-    const void* context;
-    boost::asio::any_io_executor executor;
-    std::shared_ptr<const Snapshot> members;  // immutable; replaced when membership changes
-  };
-  void rebuild_shards();
-  void members_changed();
+  void update_info();  // info_clients_ = members_.size()
   void schedule();
   void tick();
   void broadcast_state(const Peer* sender, const proto::ClientId& id);
@@ -121,14 +107,14 @@ class Room : public std::enable_shared_from_this<Room> {
   Metrics& metrics_;
   Clock clock_;
   std::vector<Member> members_;
-  std::vector<Shard> shards_;  // those with members
   std::uint32_t frame_index_ = 0;
   bool discontinuity_ = true;  // the first frame
   double last_time_ = 0.0;
   bool closed_ = false;
   std::chrono::steady_clock::time_point next_tick_;
   std::vector<std::array<proto::Quat, engine::skeleton::kJointCount>>
-      rotations_;  // per chosen dancer, reused each tick
+      rotations_;                           // per chosen dancer, reused each tick
+  std::vector<proto::DancerPose> poses_;  // per chosen dancer, reused each tick
   std::vector<glm::quat> sample_;
 
   mutable std::mutex info_mu_;  // guards info_clients_ for info()

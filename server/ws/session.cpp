@@ -1,7 +1,6 @@
 #include "server/ws/session.hpp"
 
 #include <boost/asio/bind_allocator.hpp>
-#include <boost/asio/dispatch.hpp>
 #include <boost/asio/post.hpp>
 #include <boost/asio/recycling_allocator.hpp>
 
@@ -24,8 +23,7 @@ auto recycled(Handler&& h) {
 
 Session::Session(net::ip::tcp::socket&& socket, Service& service, std::shared_ptr<rooms::Room> room,
                  proto::Role role, std::string remote)
-    : executor_(socket.get_executor()),
-      ws_(std::move(socket)),
+    : ws_(std::move(socket)),
       service_(service),
       room_(std::move(room)),
       role_(role),
@@ -117,13 +115,10 @@ void Session::on_text(std::string text) {
   room_->control(shared_from_this(), std::move(*parsed.control));
 }
 
-// Dispatched, not posted: called from the room on this session's own shard it runs at once, so
-// a state message is queued before the next tick's frame (which the room pushes inline); from
-// another thread it is posted, in the same FIFO as that room's frames.
+// The room calls these on its shard, which is this socket's (rooms::Peer): no hop, so texts and
+// frames are queued in the order the room produced them.
 void Session::deliver_text(std::shared_ptr<const std::string> text) {
-  net::dispatch(ws_.get_executor(), [self = shared_from_this(), text = std::move(text)]() mutable {
-    self->enqueue(Item{std::move(text), nullptr});
-  });
+  enqueue(Item{std::move(text), nullptr});
 }
 
 void Session::push_frame(const std::shared_ptr<const rooms::Buffer>& frame) {
@@ -131,9 +126,7 @@ void Session::push_frame(const std::shared_ptr<const rooms::Buffer>& frame) {
 }
 
 void Session::close_from_room(std::uint16_t code, std::string reason) {
-  net::dispatch(ws_.get_executor(), [self = shared_from_this(), code, reason = std::move(reason)] {
-    self->close_with(code, reason);
-  });
+  close_with(code, std::move(reason));
 }
 
 void Session::enqueue(Item item) {

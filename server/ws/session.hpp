@@ -1,10 +1,9 @@
 // One room WebSocket (proto/README.md): the hello, then frames and state messages out, control
 // messages in.
 //
-// Threading and lifetime: all work runs on the socket's executor, one I/O shard run by a single
-// thread (server/io_pool.hpp), so the session needs no strand; the room reaches the session
-// only through Peer: text and closes are posted to that executor, frames are pushed on it by
-// the room's per-shard fan-out. The session keeps itself alive with shared_from_this while an
+// Threading and lifetime: all work runs on the socket's executor, the room's I/O shard, run by
+// a single thread (server/io_pool.hpp), so the session needs no strand and the room calls its
+// Peer methods directly. The session keeps itself alive with shared_from_this while an
 // operation is pending; its reads and writes allocate their operation state from asio's
 // per-thread recycling allocator.
 //
@@ -58,7 +57,6 @@ class Session : public rooms::Peer, public std::enable_shared_from_this<Session>
 
   void deliver_text(std::shared_ptr<const std::string> text) override;
   void push_frame(const std::shared_ptr<const rooms::Buffer>& frame) override;
-  boost::asio::any_io_executor executor() const override { return executor_; }
   void close_from_room(std::uint16_t code, std::string reason) override;
 
  private:
@@ -79,7 +77,6 @@ class Session : public rooms::Peer, public std::enable_shared_from_this<Session>
   void close_with(std::uint16_t code, std::string reason);
   void fail(boost::beast::error_code ec, const char* what);
 
-  const boost::asio::any_io_executor executor_;
   boost::beast::websocket::stream<boost::asio::ip::tcp::socket> ws_;
   boost::beast::flat_buffer buffer_;
   Service& service_;

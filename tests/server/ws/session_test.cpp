@@ -92,7 +92,9 @@ TEST_F(Ws, HelloThenFramesAtTheTickRate) {
     if (prev) {
       EXPECT_EQ(f.header().frame_index, *prev + 1) << "a fast reader misses nothing";
     }
-    if (!prev) EXPECT_TRUE(f.header().flags & proto::kFlagDiscontinuity) << "first frame";
+    if (!prev) {
+      EXPECT_TRUE(f.header().flags & proto::kFlagDiscontinuity) << "first frame";
+    }
     prev = f.header().frame_index;
     ++frames;
   }
@@ -270,7 +272,9 @@ TEST(WsShards, EveryRoomOnEveryShardStreamsOneFramePerTickToAllItsSockets) {
         auto m = next_frame(*clients[r][c]);
         ASSERT_TRUE(m);
         const auto f = decode(*m);
-        if (prev) EXPECT_EQ(f.header().frame_index, *prev + 1);
+        if (prev) {
+          EXPECT_EQ(f.header().frame_index, *prev + 1);
+        }
         prev = f.header().frame_index;
         if (c == 0) {
           seen[f.header().frame_index] = m->data;
@@ -357,7 +361,9 @@ TEST_F(Ws, BadPeersGetTheirCloseCodesWhileAnotherRoomStreams) {
     auto m = next_frame(watcher);
     ASSERT_TRUE(m);
     const auto f = decode(*m);
-    if (prev) EXPECT_GT(f.header().frame_index, *prev);
+    if (prev) {
+      EXPECT_GT(f.header().frame_index, *prev);
+    }
     prev = f.header().frame_index;
   }
 }
