@@ -84,8 +84,8 @@ const idle = await runLoad(loadBin, ['--url', service.url, '--idle', '1000', '--
   '--server-pid', String(service.pid)]);
 const streaming = await runLoad(loadBin, loadArgs(service, 1024, ['--seconds', '5']));
 await service.stop();
-let peer = await startPeer(one);
-const peerStreaming = await runLoad(loadBin, loadArgs({ ...peer, url: peer.url }, 1024, ['--peer', '--seconds', '5']));
+const peer = await startPeer(one);
+const peerStreaming = await runLoad(loadBin, loadArgs(peer, 1024, ['--peer', '--seconds', '5']));
 await peer.stop();
 results.memory = {
   service_idle_kib_per_connection: idle.report?.server?.rss_kib_per_connection,
@@ -119,12 +119,11 @@ async function probe(t, viewers, second = false) {
   const r = await runLoad(loadBin, loadArgs(t.proc, viewers, t.extra));
   const rep = r.report;
   const held = Boolean(rep?.verdict?.held);
+  t.runs.push({ viewers, held, code: r.code, report: rep, stderr: rep ? undefined : r.stderr });
   if (!held && !second) {
-    t.runs.push({ viewers, held, code: r.code, report: rep, stderr: rep ? undefined : r.stderr });
     log(`${t.name}: ${viewers} viewers -> not held once, repeating`);
     return probe(t, viewers, true);
   }
-  t.runs.push({ viewers, held, code: r.code, report: rep, stderr: rep ? undefined : r.stderr });
   log(`${t.name}: ${viewers} viewers -> ${held ? 'held' : 'not held'}` + (rep
     ? ` (fps ${rep.fps_per_socket.mean.toFixed(2)}, p99 ${rep.latency_ms.p99} ms, dropped ${(100 * rep.frames.dropped_fraction).toFixed(3)} %, server ${rep.server?.cpu_cores?.toFixed(2)} cores, load ${rep.load_generator?.cpu_cores?.toFixed(2)})`
     : ` (${r.stderr.trim()})`));

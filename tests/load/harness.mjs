@@ -7,6 +7,8 @@ import { tmpdir } from 'node:os';
 import { dirname, join } from 'node:path';
 import { fileURLToPath } from 'node:url';
 
+import { startServer } from '../server/js/server.mjs';
+
 export const LOAD_DIR = dirname(fileURLToPath(import.meta.url));
 export const SOURCE_DIR = join(LOAD_DIR, '..', '..');
 export const ENSEMBLE_SCORE = join(LOAD_DIR, 'scores', 'ensemble-8.bmn');
@@ -46,24 +48,12 @@ async function stopChild(child) {
   return code;
 }
 
-// `arabesque serve` with a fresh data folder and the bundled scores (ex-01-port-de-bras ...).
+// `arabesque serve` (tests/server/js/server.mjs) with the bundled scores (ex-01-port-de-bras
+// ...) and the viewer; its `url` is the service's base URL.
 export async function startService(bin, extra = []) {
-  const data = mkdtempSync(join(tmpdir(), 'arabesque-load-'));
-  const child = spawn(bin, ['serve', '--host', '127.0.0.1', '--port', '0', '--data', data,
-    '--bundled', join(SOURCE_DIR, 'scores'), '--web', join(SOURCE_DIR, 'web-viewer'), ...extra],
-  { stdio: ['ignore', 'ignore', 'pipe'] });
-  children.add(child);
-  const port = await waitForPort(child, /listening on http:\/\/127\.0\.0\.1:(\d+)/, 'arabesque serve');
-  return {
-    pid: child.pid,
-    port,
-    url: `http://127.0.0.1:${port}`,
-    async stop() {
-      const code = await stopChild(child);
-      rmSync(data, { recursive: true, force: true });
-      return code;
-    },
-  };
+  const s = await startServer(extra, { bin, bundled: join(SOURCE_DIR, 'scores'),
+    web: join(SOURCE_DIR, 'web-viewer') });
+  return { ...s, url: s.base };
 }
 
 // The Node `ws` peer playing a recorded frames file.

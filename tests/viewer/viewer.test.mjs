@@ -8,13 +8,15 @@
 // Screenshots go to tests/artifacts/viewer/ (git-ignored).
 import { test, before, after, afterEach } from 'node:test';
 import assert from 'node:assert/strict';
-import { spawn, execFileSync } from 'node:child_process';
+import { execFileSync } from 'node:child_process';
 import { cpSync, existsSync, mkdirSync, mkdtempSync, rmSync, writeFileSync } from 'node:fs';
 import { tmpdir } from 'node:os';
 import { dirname, join, resolve } from 'node:path';
 import { fileURLToPath } from 'node:url';
 import { chromium } from 'playwright-core';
 import { PNG } from 'pngjs';
+
+import { startServer } from '../server/js/server.mjs';
 
 const here = dirname(fileURLToPath(import.meta.url));
 const repo = resolve(here, '..', '..');
@@ -76,36 +78,6 @@ let browser;
 let web;
 let duet;
 
-async function startServer() {
-  const bin = process.env.ARABESQUE_BIN;
-  if (!bin) throw new Error('set ARABESQUE_BIN to the arabesque program');
-  const data = mkdtempSync(join(tmpdir(), 'arabesque-viewer-data-'));
-  const child = spawn(bin, ['serve', '--host', '127.0.0.1', '--port', '0', '--data', data,
-    '--bundled', join(repo, 'scores'), '--web', web], { stdio: ['ignore', 'ignore', 'pipe'] });
-  let log = '';
-  const port = await new Promise((ok, fail) => {
-    const timer = setTimeout(() => fail(new Error(`no start-up line:\n${log}`)), 20000);
-    child.stderr.on('data', (chunk) => {
-      log += chunk;
-      const m = /listening on http:\/\/127\.0\.0\.1:(\d+)/.exec(log);
-      if (m) {
-        clearTimeout(timer);
-        ok(Number(m[1]));
-      }
-    });
-    child.on('exit', (code) => fail(new Error(`serve exited ${code}:\n${log}`)));
-  });
-  return {
-    base: `http://127.0.0.1:${port}`,
-    async stop() {
-      const exited = new Promise((ok) => child.on('exit', ok));
-      child.kill('SIGTERM');
-      await exited;
-      rmSync(data, { recursive: true, force: true });
-    },
-  };
-}
-
 before(async () => {
   const vendor = join(repo, 'web-viewer', 'vendor', 'three', 'three.module.js');
   if (!existsSync(vendor)) throw new Error('web-viewer/vendor is missing: run `npm ci` in web-viewer/ (scripts/setup.sh does)');
@@ -117,7 +89,7 @@ before(async () => {
   mkdirSync(join(web, 'avatars'), { recursive: true });
   execFileSync(process.env.ARABESQUE_BIN, ['avatar', '-o', join(web, 'avatars', 'default.glb')]);
   mkdirSync(artifacts, { recursive: true });
-  server = await startServer();
+  server = await startServer([], { bundled: join(repo, 'scores'), web });
   browser = await chromium.launch({ executablePath: CHROMIUM, headless: true, args: ARGS });
   const r = await fetch(`${server.base}/api/scores`, {
     method: 'POST', headers: { 'content-type': 'text/plain' }, body: DUET,

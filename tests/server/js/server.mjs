@@ -1,5 +1,3 @@
-// Starts the real `arabesque serve` ($ARABESQUE_BIN) on an ephemeral loopback port with a fresh
-// data folder, for the Node tests. Resolves to {port, base, stop()}.
 import { spawn } from 'node:child_process';
 import { mkdtempSync, rmSync } from 'node:fs';
 import { tmpdir } from 'node:os';
@@ -25,13 +23,24 @@ frame B at 2
   arms fifth-en-haut
 `;
 
-export async function startServer(extra = []) {
-  const bin = process.env.ARABESQUE_BIN;
+// Starts the real `arabesque serve` on an ephemeral loopback port with a fresh data folder; the
+// one starter of the Node tests (tests/server, tests/viewer, tests/load). `extra` flags follow
+// the defaults. Options: `bin` (default $ARABESQUE_BIN), `bundled` and `web` folders (default:
+// empty ones). Resolves to {pid, port, base, log(), stop()}; stop() sends SIGTERM and resolves
+// to the exit code. A server still running when this process exits is killed.
+const running = new Set();
+process.on('exit', () => {
+  for (const c of running) c.kill('SIGKILL');
+});
+
+export async function startServer(extra = [], { bin = process.env.ARABESQUE_BIN, bundled, web } = {}) {
   if (!bin) throw new Error('set ARABESQUE_BIN to the arabesque program');
   const dir = mkdtempSync(join(tmpdir(), 'arabesque-node-'));
   const empty = mkdtempSync(join(tmpdir(), 'arabesque-node-empty-'));
   const child = spawn(bin, ['serve', '--host', '127.0.0.1', '--port', '0', '--data', dir,
-    '--bundled', empty, '--web', empty, ...extra], { stdio: ['ignore', 'ignore', 'pipe'] });
+    '--bundled', bundled ?? empty, '--web', web ?? empty, ...extra],
+  { stdio: ['ignore', 'ignore', 'pipe'] });
+  running.add(child);
   let log = '';
   const port = await new Promise((resolve, reject) => {
     const timer = setTimeout(() => reject(new Error(`no start-up line:\n${log}`)), 20000);
@@ -43,17 +52,23 @@ export async function startServer(extra = []) {
         resolve(Number(m[1]));
       }
     });
-    child.on('exit', (code) => reject(new Error(`exited ${code}:\n${log}`)));
+    child.on('exit', (code) => {
+      clearTimeout(timer);
+      reject(new Error(`exited ${code}:\n${log}`));
+    });
   });
   const base = `http://127.0.0.1:${port}`;
   return {
+    pid: child.pid,
     port,
     base,
     log: () => log,
     async stop() {
-      const exited = new Promise((resolve) => child.on('exit', (code) => resolve(code)));
+      const exited = child.exitCode !== null ? Promise.resolve(child.exitCode)
+        : new Promise((resolve) => child.on('exit', (code) => resolve(code)));
       child.kill('SIGTERM');
       const code = await exited;
+      running.delete(child);
       rmSync(dir, { recursive: true, force: true });
       rmSync(empty, { recursive: true, force: true });
       return code;
