@@ -2,7 +2,7 @@
 #   make run    install what is missing, build, start the service with the bundled scores
 #   make test   install what is missing, build, run every test (plain and sanitized builds)
 # Other targets: build, asan, fuzz (long libFuzzer run), fuzz-smoke, bench, load (the capacity
-# run, ~20 min: tests/load/capacity.mjs), clean.
+# run, ~25 min: tests/load/capacity.mjs, with an epoll build of the service beside it), clean.
 
 JOBS        ?= $(shell nproc)
 BUILD       ?= build
@@ -60,11 +60,19 @@ bench: build
 	scripts/bench.sh $(BUILD)
 
 # The service's capacity against the Node peer under arabesque-load (README, "Benchmarks").
-load: build
-	node tests/load/capacity.mjs --build $(BUILD)
+# The capacity run also measures an epoll build of the service (build-epoll, the program only)
+# side by side with the default build's event loop.
+EPOLL_BUILD ?= build-epoll
+$(EPOLL_BUILD)/build.ninja: CMakeLists.txt
+	cmake -S . -B $(EPOLL_BUILD) $(CMAKE_GEN) -DCMAKE_BUILD_TYPE=RelWithDebInfo -DARABESQUE_IO_URING=OFF \
+	  -DARABESQUE_BENCH=OFF
+
+load: build $(EPOLL_BUILD)/build.ninja
+	cmake --build $(EPOLL_BUILD) -j $(JOBS) --target arabesque
+	node tests/load/capacity.mjs --build $(BUILD) --epoll-build $(EPOLL_BUILD)
 
 run: build
 	$(BUILD)/server/arabesque serve
 
 clean:
-	rm -rf $(BUILD) $(ASAN_BUILD) $(FUZZ_BUILD)
+	rm -rf $(BUILD) $(ASAN_BUILD) $(FUZZ_BUILD) $(EPOLL_BUILD)

@@ -1,5 +1,7 @@
 #include "server/io_pool.hpp"
 
+#include <boost/asio/steady_timer.hpp>
+
 #include <thread>
 
 namespace server {
@@ -9,8 +11,19 @@ IoPool::IoPool(std::size_t threads) {
   for (std::size_t i = 0; i < threads; ++i) {
     // concurrency hint 1: one thread runs each context, so asio may skip some locking
     contexts_.push_back(std::make_unique<boost::asio::io_context>(1));
+    // an I/O object opens the event loop (the io_uring or epoll instance) now, so a host that
+    // refuses it fails here, at start-up, with the error in hand
+    boost::asio::steady_timer opens_the_loop(*contexts_.back());
     guards_.push_back(boost::asio::make_work_guard(*contexts_.back()));
   }
+}
+
+const char* IoPool::backend() {
+#if defined(BOOST_ASIO_HAS_IO_URING_AS_DEFAULT)
+  return "io_uring";
+#else
+  return "epoll";
+#endif
 }
 
 boost::asio::io_context& IoPool::next() {

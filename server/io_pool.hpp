@@ -19,7 +19,11 @@ namespace server {
 
 class IoPool {
  public:
-  explicit IoPool(std::size_t threads);  // 1..64 shards
+  // 1..64 shards. Throws std::system_error when the event loop cannot be opened (an io_uring
+  // build on a host that forbids io_uring).
+  explicit IoPool(std::size_t threads);
+  // The event loop this program was built with: "io_uring" or "epoll" (server/CMakeLists.txt).
+  static const char* backend();
   std::size_t size() const { return contexts_.size(); }
   boost::asio::io_context& context(std::size_t shard) { return *contexts_[shard]; }
   // The shard for a new connection, round robin.

@@ -10,6 +10,8 @@
 #include <csignal>
 #include <cstdlib>
 #include <functional>
+#include <optional>
+#include <string_view>
 #include <iostream>
 #include <thread>
 #include <vector>
@@ -105,7 +107,19 @@ int serve(int argc, char** argv, int first) {
     return 1;
   }
 
-  IoPool pool(static_cast<std::size_t>(config.threads));
+  std::optional<IoPool> pool_storage;
+  try {
+    pool_storage.emplace(static_cast<std::size_t>(config.threads));
+  } catch (const std::exception& e) {
+    std::cerr << "arabesque serve: cannot open the " << IoPool::backend() << " event loop: "
+              << e.what() << "\n"
+              << (std::string_view(IoPool::backend()) == "io_uring"
+                      ? "  this host refuses io_uring (kernel.io_uring_disabled, or a container's "
+                        "seccomp profile);\n  build with -DARABESQUE_IO_URING=OFF for epoll\n"
+                      : "");
+    return 1;
+  }
+  IoPool& pool = *pool_storage;
   net::io_context& ioc = pool.context(0);  // signals, the drain and the acceptor
   // signals first, so that a signal during start-up is not lost
   net::signal_set signals(ioc, SIGINT, SIGTERM);
@@ -127,7 +141,8 @@ int serve(int argc, char** argv, int first) {
       ep.address().is_v6() ? "[" + ep.address().to_string() + "]" : ep.address().to_string();
   std::cerr << "arabesque serve: listening on http://" << shown << ":" << ep.port() << " (data "
             << config.data_dir << (config.token.empty() ? ", no access token" : ", access token")
-            << ")" << std::endl;
+            << ", " << pool.size() << (pool.size() == 1 ? " I/O thread on " : " I/O threads on ")
+            << IoPool::backend() << ")" << std::endl;
 
   net::steady_timer drain_timer(ioc);
   std::function<void()> drain_check;

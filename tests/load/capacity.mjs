@@ -1,7 +1,11 @@
 // The capacity run (`make load`): every figure of the README's service table from one run on
 // this machine, the service and the Node peer side by side under the same load generator.
 //
-//   node tests/load/capacity.mjs [--build DIR] [--seconds S] [--out FILE]
+//   node tests/load/capacity.mjs [--build DIR] [--epoll-build DIR] [--seconds S] [--out FILE]
+//
+// --epoll-build: a second build of the service with -DARABESQUE_IO_URING=OFF (`make load` makes
+// it in build-epoll); its `--threads 2`, 1 dancer/room capacity is measured in the same ladder,
+// so the event loops are compared side by side. Without it, that row is left out.
 //
 // 1. engine and wire: bench_stream (sample + encode per dancer-frame) and bench_proto (bytes
 //    per dancer-frame against JSON);
@@ -29,12 +33,15 @@ const build = resolve(opt('--build', join(SOURCE_DIR, 'build')));
 const seconds = opt('--seconds', '10');
 const out = resolve(opt('--out', join(SOURCE_DIR, 'tests', 'artifacts', 'load', 'capacity.json')));
 const bin = join(build, 'server', 'arabesque');
+const epollBuild = opt('--epoll-build', null);
+const epollBin = epollBuild ? join(resolve(epollBuild), 'server', 'arabesque') : null;
 const loadBin = join(build, 'tests', 'load', 'arabesque-load');
 const kPerRoom = 64;
 const kMaxViewers = 64 * kPerRoom; // the service's room cap times its per-room cap
 
 const log = (...a) => console.error('[capacity]', ...a);
-const results = { machine: machine(), started: new Date().toISOString(), seconds: Number(seconds) };
+const results = { machine: machine(), started: new Date().toISOString(), seconds: Number(seconds),
+  event_loop: null };
 
 function machine() {
   const model = cpus()[0]?.model ?? 'unknown CPU';
@@ -100,11 +107,16 @@ const service1 = await startService(bin, ['--threads', '1']);
 const service2 = await startService(bin, ['--threads', '2']);
 const ensemble1 = await uploadScore(service1.url, ENSEMBLE_SCORE);
 const ensemble2 = await uploadScore(service2.url, ENSEMBLE_SCORE);
+const eventLoop = (svc) => /threads? on (\w+)\)/.exec(svc.log())?.[1] ?? 'unknown';
+results.event_loop = eventLoop(service1);
+const serviceEpoll = epollBin ? await startService(epollBin, ['--threads', '2']) : null;
 const peerOne = await startPeer(one);
 const peerEight = await startPeer(eight);
 const targets = [
   { name: 'service --threads 1, 1 dancer/room', proc: service1, extra: ['--score', 'ex-01-port-de-bras'] },
   { name: 'service --threads 2, 1 dancer/room', proc: service2, extra: ['--score', 'ex-01-port-de-bras'] },
+  ...(serviceEpoll ? [{ name: 'service (epoll build) --threads 2, 1 dancer/room', proc: serviceEpoll,
+    extra: ['--score', 'ex-01-port-de-bras'] }] : []),
   { name: 'Node peer, 1 dancer/room', proc: peerOne, extra: ['--peer'] },
   { name: 'service --threads 1, 8 dancers/room', proc: service1, extra: ['--score', ensemble1] },
   { name: 'service --threads 2, 8 dancers/room', proc: service2, extra: ['--score', ensemble2] },
@@ -149,6 +161,10 @@ await peerOne.stop();
 await peerEight.stop();
 await service1.stop();
 await service2.stop();
+if (serviceEpoll) {
+  results.epoll_build_event_loop = eventLoop(serviceEpoll);
+  await serviceEpoll.stop();
+}
 tmp.remove();
 
 const byName = (n) => targets.find((t) => t.name === n);
@@ -169,7 +185,8 @@ writeFileSync(out, JSON.stringify(results, null, 2));
 const heldRun = (t) => t.runs.filter((r) => r.held).sort((a, b) => b.viewers - a.viewers)[0]?.report;
 const f = (x, d = 2) => (typeof x === 'number' ? x.toFixed(d) : '—');
 const lines = [];
-lines.push(`machine: ${results.machine}; one run of tests/load/capacity.mjs, ${seconds} s windows, ${results.started}`);
+lines.push(`machine: ${results.machine}; one run of tests/load/capacity.mjs, ${seconds} s windows, ${results.started}; the service's event loop: ${results.event_loop}` +
+  (serviceEpoll ? ` (and an epoll build: ${results.epoll_build_event_loop})` : ''));
 lines.push('');
 lines.push('| figure | value |');
 lines.push('|---|---|');

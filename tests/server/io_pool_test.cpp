@@ -5,6 +5,8 @@
 #include <boost/asio/post.hpp>
 
 #include <atomic>
+#include <filesystem>
+#include <string>
 #include <mutex>
 #include <set>
 #include <thread>
@@ -14,6 +16,31 @@ namespace server {
 namespace {
 
 namespace net = boost::asio;
+
+// The kernel objects this process holds open, by kind ("anon_inode:[io_uring]", ...).
+int open_files_of_kind(const std::string& kind) {
+  int n = 0;
+  for (const auto& fd : std::filesystem::directory_iterator("/proc/self/fd")) {
+    std::error_code ec;
+    const auto target = std::filesystem::read_symlink(fd.path(), ec);
+    if (!ec && target.string().find(kind) != std::string::npos) ++n;
+  }
+  return n;
+}
+
+// The build option (server/CMakeLists.txt, ARABESQUE_IO_URING) reaches the code, and each shard
+// really opens its own event loop of that kind when the pool is made.
+TEST(IoPool, EachShardOpensTheEventLoopTheBuildChose) {
+  EXPECT_STREQ(IoPool::backend(), ARABESQUE_EXPECTED_BACKEND);
+  const std::string kind =
+      std::string(IoPool::backend()) == "io_uring" ? "[io_uring]" : "[eventpoll]";
+  const int before = open_files_of_kind(kind);
+  {
+    IoPool pool(3);
+    EXPECT_EQ(open_files_of_kind(kind), before + 3);
+  }
+  EXPECT_EQ(open_files_of_kind(kind), before);
+}
 
 TEST(IoPool, NextGoesRoundRobinOverEveryShard) {
   IoPool pool(3);
