@@ -1,7 +1,12 @@
 // The capacity run (`make load`): every figure of the README's service table from one run on
 // this machine, the service and the Node peer side by side under the same load generator.
 //
-//   node tests/load/capacity.mjs [--build DIR] [--epoll-build DIR] [--seconds S] [--out FILE]
+//   node tests/load/capacity.mjs [--build DIR] [--epoll-build DIR] [--seconds S]
+//                                [--load-threads N] [--out FILE]
+//
+// --load-threads: the generator's threads (default 2, the machine's cores: with one thread the
+// generator itself tops out near one core, which caps every target below what the server could
+// do; with two it takes what the server leaves).
 //
 // --epoll-build: a second build of the service with -DARABESQUE_IO_URING=OFF (`make load` makes
 // it in build-epoll); its `--threads 2`, 1 dancer/room capacity is measured in the same ladder,
@@ -31,6 +36,7 @@ const opt = (name, fallback) => {
 };
 const build = resolve(opt('--build', join(SOURCE_DIR, 'build')));
 const seconds = opt('--seconds', '10');
+const loadThreads = opt('--load-threads', '2');
 const out = resolve(opt('--out', join(SOURCE_DIR, 'tests', 'artifacts', 'load', 'capacity.json')));
 const bin = join(build, 'server', 'arabesque');
 const epollBuild = opt('--epoll-build', null);
@@ -41,6 +47,7 @@ const kMaxViewers = 64 * kPerRoom; // the service's room cap times its per-room 
 
 const log = (...a) => console.error('[capacity]', ...a);
 const results = { machine: machine(), started: new Date().toISOString(), seconds: Number(seconds),
+  load_threads: Number(loadThreads),
   event_loop: null };
 
 function machine() {
@@ -69,7 +76,8 @@ const tmp = tempDir('arabesque-capacity-');
 const loadArgs = (target, viewers, extra = []) => {
   const rooms = Math.ceil(viewers / kPerRoom);
   return ['--url', target.url, '--rooms', String(rooms), '--viewers-per-room', String(kPerRoom),
-    '--seconds', seconds, '--warmup', '2', '--server-pid', String(target.pid), ...extra];
+    '--seconds', seconds, '--warmup', '2', '--server-pid', String(target.pid),
+    '--threads', loadThreads, ...extra];
 };
 
 // --- recordings for the peer (from the real service, one viewer, while playing)
@@ -185,7 +193,7 @@ writeFileSync(out, JSON.stringify(results, null, 2));
 const heldRun = (t) => t.runs.filter((r) => r.held).sort((a, b) => b.viewers - a.viewers)[0]?.report;
 const f = (x, d = 2) => (typeof x === 'number' ? x.toFixed(d) : '—');
 const lines = [];
-lines.push(`machine: ${results.machine}; one run of tests/load/capacity.mjs, ${seconds} s windows, ${results.started}; the service's event loop: ${results.event_loop}` +
+lines.push(`machine: ${results.machine}; one run of tests/load/capacity.mjs, ${seconds} s windows, generator threads ${loadThreads}, ${results.started}; the service's event loop: ${results.event_loop}` +
   (serviceEpoll ? ` (and an epoll build: ${results.epoll_build_event_loop})` : ''));
 lines.push('');
 lines.push('| figure | value |');

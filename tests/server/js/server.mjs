@@ -26,7 +26,9 @@ frame B at 2
 // Starts the real `arabesque serve` on an ephemeral loopback port with a fresh data folder; the
 // one starter of the Node tests (tests/server, tests/viewer, tests/load). `extra` flags follow
 // the defaults. Options: `bin` (default $ARABESQUE_BIN), `bundled` and `web` folders (default:
-// empty ones). Resolves to {pid, port, base, log(), stop()}; stop() sends SIGTERM and resolves
+// empty ones). $ARABESQUE_SERVER_BIN, when set, replaces `bin` (make test-epoll runs the tests
+// against another build), and $ARABESQUE_EXPECT_LOOP names the event loop its start-up line must
+// show. Resolves to {pid, port, base, log(), stop()}; stop() sends SIGTERM and resolves
 // to the exit code. A server still running when this process exits is killed.
 const running = new Set();
 process.on('exit', () => {
@@ -34,6 +36,7 @@ process.on('exit', () => {
 });
 
 export async function startServer(extra = [], { bin = process.env.ARABESQUE_BIN, bundled, web } = {}) {
+  bin = process.env.ARABESQUE_SERVER_BIN || bin;
   if (!bin) throw new Error('set ARABESQUE_BIN to the arabesque program');
   const dir = mkdtempSync(join(tmpdir(), 'arabesque-node-'));
   const empty = mkdtempSync(join(tmpdir(), 'arabesque-node-empty-'));
@@ -46,10 +49,16 @@ export async function startServer(extra = [], { bin = process.env.ARABESQUE_BIN,
     const timer = setTimeout(() => reject(new Error(`no start-up line:\n${log}`)), 20000);
     child.stderr.on('data', (chunk) => {
       log += chunk;
-      const m = /listening on http:\/\/127\.0\.0\.1:(\d+)/.exec(log);
+      const m = /listening on http:\/\/127\.0\.0\.1:(\d+)(.*)\n/.exec(log);
       if (m) {
         clearTimeout(timer);
-        resolve(Number(m[1]));
+        const loop = process.env.ARABESQUE_EXPECT_LOOP;
+        if (loop && !m[2].includes(` on ${loop})`)) {
+          child.kill('SIGKILL');
+          reject(new Error(`the server runs another event loop than ${loop}: ${m[0]}`));
+        } else {
+          resolve(Number(m[1]));
+        }
       }
     });
     child.on('exit', (code) => {

@@ -42,8 +42,11 @@ ServerProcess::ServerProcess(const std::string& data_dir, std::vector<std::strin
                              std::string bundled) {
   log_path_ =
       empty_.path() + "/../" + std::filesystem::path(empty_.path()).filename().string() + ".log";
+  // ARABESQUE_SERVER_BIN runs the black-box tests against another build of the program (make
+  // test-epoll); ARABESQUE_EXPECT_LOOP then names the event loop its start-up line must show.
+  const char* override_bin = std::getenv("ARABESQUE_SERVER_BIN");
   std::vector<std::string> args = {
-      ARABESQUE_BIN, "serve",      "--host", "127.0.0.1", "--port",
+      override_bin && *override_bin ? override_bin : ARABESQUE_BIN, "serve",      "--host", "127.0.0.1", "--port",
       "0",           "--data",     data_dir, "--bundled", bundled.empty() ? empty_.path() : bundled,
       "--web",       empty_.path()};
   for (auto& e : extra) args.push_back(std::move(e));
@@ -70,7 +73,13 @@ ServerProcess::ServerProcess(const std::string& data_dir, std::vector<std::strin
   while (std::chrono::steady_clock::now() < deadline) {
     const std::string l = log();
     const auto at = l.find("listening on http://127.0.0.1:");
-    if (at != std::string::npos) {
+    const auto end = at == std::string::npos ? at : l.find('\n', at);
+    if (end != std::string::npos) {
+      const char* loop = std::getenv("ARABESQUE_EXPECT_LOOP");
+      const std::string line = l.substr(at, end - at);
+      if (loop && *loop && line.find(std::string(" on ") + loop + ")") == std::string::npos)
+        throw std::runtime_error("the server runs another event loop than " + std::string(loop) +
+                                 ": " + line);
       port_ = static_cast<unsigned short>(std::stoi(l.substr(at + 30)));
       return;
     }
