@@ -1,19 +1,19 @@
 # Two commands do everything on a fresh Debian 12 machine:
 #   make run    install what is missing, build, start the service with the bundled scores
-#   make test   install what is missing, build, run every test (plain build, its service tests
-#               again against an epoll build, sanitized build, fuzz smoke)
+#   make test   install what is missing, build, run every test (plain and sanitized builds, a
+#               short fuzz run)
 # Other targets: build, asan, fuzz (long libFuzzer run), fuzz-smoke, bench, load (the capacity
-# run, ~25 min: tests/load/capacity.mjs, with an epoll build of the service beside it), clean.
+# run, ~25 min: tests/load/capacity.mjs, with the experimental io_uring build beside it), test-uring, clean.
 
 JOBS        ?= $(shell nproc)
 BUILD       ?= build
 ASAN_BUILD  ?= build-asan
 FUZZ_BUILD  ?= build-fuzz
-EPOLL_BUILD ?= build-epoll
+URING_BUILD ?= build-uring
 FUZZ_SECONDS ?= 600
 CMAKE_GEN   := -G Ninja
 
-.PHONY: all setup build asan test test-plain test-epoll test-asan fuzz fuzz-smoke bench load run clean
+.PHONY: all setup build asan test test-plain test-uring test-asan fuzz fuzz-smoke bench load run clean
 
 all: build
 
@@ -34,10 +34,11 @@ $(ASAN_BUILD)/build.ninja: CMakeLists.txt
 asan: setup $(ASAN_BUILD)/build.ninja
 	cmake --build $(ASAN_BUILD) -j $(JOBS)
 
-# The service's program built on epoll (-DARABESQUE_IO_URING=OFF, as in docker/), beside the
-# default build which takes io_uring where the machine allows it: test-epoll and load use it.
-$(EPOLL_BUILD)/build.ninja: CMakeLists.txt
-	cmake -S . -B $(EPOLL_BUILD) $(CMAKE_GEN) -DCMAKE_BUILD_TYPE=RelWithDebInfo -DARABESQUE_IO_URING=OFF \
+# The service built on asio's io_uring backend (-DARABESQUE_IO_URING=ON, experimental): `make
+# load` measures it beside the default epoll build, `make test-uring` runs the black-box service
+# tests against it. Neither is part of make test.
+$(URING_BUILD)/build.ninja: CMakeLists.txt
+	cmake -S . -B $(URING_BUILD) $(CMAKE_GEN) -DCMAKE_BUILD_TYPE=RelWithDebInfo -DARABESQUE_IO_URING=ON \
 	  -DARABESQUE_BENCH=OFF
 
 $(FUZZ_BUILD)/build.ninja: CMakeLists.txt
@@ -62,26 +63,25 @@ test-asan: asan
 	ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
 	  ctest --test-dir $(ASAN_BUILD) --output-on-failure -j $(JOBS) -LE nosan
 
-# The black-box service tests (api, ws, the Node clients) once more against an epoll build of the
-# program: the default build takes io_uring where the machine allows it, the Docker image epoll.
-test-epoll: build $(EPOLL_BUILD)/build.ninja
-	cmake --build $(EPOLL_BUILD) -j $(JOBS) --target arabesque
-	ARABESQUE_SERVER_BIN=$(CURDIR)/$(EPOLL_BUILD)/server/arabesque ARABESQUE_EXPECT_LOOP=epoll \
+# The black-box service tests (api, ws, the Node clients) against the io_uring build's program.
+test-uring: build $(URING_BUILD)/build.ninja
+	cmake --build $(URING_BUILD) -j $(JOBS) --target arabesque
+	ARABESQUE_SERVER_BIN=$(CURDIR)/$(URING_BUILD)/server/arabesque ARABESQUE_EXPECT_LOOP=io_uring \
 	  ctest --test-dir $(BUILD) --output-on-failure -j $(JOBS) -L server
 
-test: test-plain test-epoll test-asan fuzz-smoke
+test: test-plain test-asan fuzz-smoke
 
 bench: build
 	scripts/bench.sh $(BUILD)
 
 # The service's capacity against the Node peer under arabesque-load (README, "Benchmarks").
-# The capacity run measures the epoll build side by side with the default build's event loop.
-load: build $(EPOLL_BUILD)/build.ninja
-	cmake --build $(EPOLL_BUILD) -j $(JOBS) --target arabesque
-	node tests/load/capacity.mjs --build $(BUILD) --epoll-build $(EPOLL_BUILD)
+# The capacity run measures the io_uring build side by side with the default (epoll) build.
+load: build $(URING_BUILD)/build.ninja
+	cmake --build $(URING_BUILD) -j $(JOBS) --target arabesque
+	node tests/load/capacity.mjs --build $(BUILD) --uring-build $(URING_BUILD)
 
 run: build
 	$(BUILD)/server/arabesque serve
 
 clean:
-	rm -rf $(BUILD) $(ASAN_BUILD) $(FUZZ_BUILD) $(EPOLL_BUILD)
+	rm -rf $(BUILD) $(ASAN_BUILD) $(FUZZ_BUILD) $(URING_BUILD)

@@ -13,9 +13,7 @@ RUN apt-get update \
  && rm -rf /var/lib/apt/lists/*
 WORKDIR /src
 COPY . .
-# epoll, not io_uring: Docker's default seccomp profile refuses io_uring (DEPLOY.md, "Event loop")
 RUN cmake -S . -B /build -G Ninja -DCMAKE_BUILD_TYPE=Release -DARABESQUE_BENCH=OFF \
-      -DARABESQUE_IO_URING=OFF \
  && cmake --build /build --target arabesque \
  && strip /build/server/arabesque
 # the page's vendor/ folder (three.js and the protocol decoder), no dev dependencies

@@ -44,43 +44,27 @@ target_link_libraries(server_service
          Threads::Threads
   PRIVATE nlohmann_json::nlohmann_json)
 
-# The service's event loop. asio's io_uring backend submits a shard's writes in batches (one
-# io_uring_enter per up to 128 sends instead of one sendmsg each): about 30 % less service CPU per
-# streamed frame on the reference machine (README, Streaming). It needs liburing and a host that
-# allows io_uring; Docker's default seccomp profile does not, so docker/ builds with OFF.
-# AUTO (the default) picks io_uring when liburing is installed and a probe can open a ring here.
-set(ARABESQUE_IO_URING AUTO CACHE STRING "The service's event loop: ON (io_uring), OFF (epoll) or AUTO")
-set_property(CACHE ARABESQUE_IO_URING PROPERTY STRINGS AUTO ON OFF)
-find_library(URING_LIBRARY uring)
-find_path(URING_INCLUDE_DIR liburing.h)
-set(use_io_uring OFF)
-if(ARABESQUE_IO_URING STREQUAL "ON")
+# The service's event loop: epoll (asio's default on Linux), or with -DARABESQUE_IO_URING=ON
+# asio's io_uring backend, which hands a shard's writes of one tick to the kernel in batches
+# (one io_uring_enter per up to 128 sends). Experimental: less service CPU per frame on the
+# reference machine, but connections were lost under heavy churn in one capacity run, not yet
+# understood (README, "Streaming"). `make load` builds it in build-uring to measure it beside
+# the default. Needs liburing and a host that allows io_uring (Docker's default seccomp does not).
+option(ARABESQUE_IO_URING "Experimental: build the service on asio's io_uring backend" OFF)
+set(use_io_uring ${ARABESQUE_IO_URING})
+if(use_io_uring)
+  find_library(URING_LIBRARY uring)
+  find_path(URING_INCLUDE_DIR liburing.h)
   if(NOT URING_LIBRARY OR NOT URING_INCLUDE_DIR)
     message(FATAL_ERROR "ARABESQUE_IO_URING=ON needs liburing (Debian: liburing-dev)")
   endif()
-  set(use_io_uring ON)
-elseif(ARABESQUE_IO_URING STREQUAL "AUTO" AND URING_LIBRARY AND URING_INCLUDE_DIR)
-  try_run(uring_probe_runs uring_probe_builds ${CMAKE_CURRENT_BINARY_DIR}/io_uring_probe
-          ${CMAKE_CURRENT_SOURCE_DIR}/io_uring_probe.cpp
-          CMAKE_FLAGS "-DINCLUDE_DIRECTORIES=${URING_INCLUDE_DIR}"
-          LINK_LIBRARIES ${URING_LIBRARY})
-  if(uring_probe_builds AND uring_probe_runs EQUAL 0)
-    set(use_io_uring ON)
-  endif()
-elseif(NOT ARABESQUE_IO_URING MATCHES "^(AUTO|ON|OFF)$")
-  message(FATAL_ERROR "ARABESQUE_IO_URING must be AUTO, ON or OFF, not ${ARABESQUE_IO_URING}")
-endif()
-if(use_io_uring)
-  message(STATUS "arabesque: the service's event loop is io_uring (ARABESQUE_IO_URING=${ARABESQUE_IO_URING})")
+  message(STATUS "arabesque: the service's event loop is io_uring (experimental)")
   # PUBLIC: every translation unit that includes asio and links the service must agree.
   target_compile_definitions(server_service PUBLIC BOOST_ASIO_HAS_IO_URING BOOST_ASIO_DISABLE_EPOLL)
   target_include_directories(server_service PUBLIC ${URING_INCLUDE_DIR})
   target_link_libraries(server_service PUBLIC ${URING_LIBRARY})
 endif()
 set(use_io_uring ${use_io_uring} PARENT_SCOPE)  # tests/server checks the choice took effect
-if(NOT use_io_uring)
-  message(STATUS "arabesque: the service's event loop is epoll (ARABESQUE_IO_URING=${ARABESQUE_IO_URING})")
-endif()
 
 add_executable(arabesque main.cpp)
 target_link_libraries(arabesque PRIVATE server_cli server_service)

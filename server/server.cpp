@@ -115,7 +115,7 @@ int serve(int argc, char** argv, int first) {
               << e.what() << "\n"
               << (std::string_view(IoPool::backend()) == "io_uring"
                       ? "  this host refuses io_uring (kernel.io_uring_disabled, or a container's "
-                        "seccomp profile);\n  build with -DARABESQUE_IO_URING=OFF for epoll\n"
+                        "seccomp profile);\n  build without -DARABESQUE_IO_URING=ON for epoll\n"
                       : "");
     return 1;
   }

@@ -1,15 +1,15 @@
 // The capacity run (`make load`): every figure of the README's service table from one run on
 // this machine, the service and the Node peer side by side under the same load generator.
 //
-//   node tests/load/capacity.mjs [--build DIR] [--epoll-build DIR] [--seconds S]
+//   node tests/load/capacity.mjs [--build DIR] [--uring-build DIR] [--seconds S]
 //                                [--load-threads N] [--out FILE]
 //
 // --load-threads: the generator's threads (default 2, the machine's cores: with one thread the
 // generator itself tops out near one core, which caps every target below what the server could
 // do; with two it takes what the server leaves).
 //
-// --epoll-build: a second build of the service with -DARABESQUE_IO_URING=OFF (`make load` makes
-// it in build-epoll); its `--threads 2`, 1 dancer/room capacity is measured in the same ladder,
+// --uring-build: a second build of the service with -DARABESQUE_IO_URING=ON (`make load` makes
+// it in build-uring); its `--threads 2`, 1 dancer/room capacity is measured in the same ladder,
 // so the event loops are compared side by side. Without it, that row is left out.
 //
 // 1. engine and wire: bench_stream (sample + encode per dancer-frame) and bench_proto (bytes
@@ -39,8 +39,8 @@ const seconds = opt('--seconds', '10');
 const loadThreads = opt('--load-threads', '2');
 const out = resolve(opt('--out', join(SOURCE_DIR, 'tests', 'artifacts', 'load', 'capacity.json')));
 const bin = join(build, 'server', 'arabesque');
-const epollBuild = opt('--epoll-build', null);
-const epollBin = epollBuild ? join(resolve(epollBuild), 'server', 'arabesque') : null;
+const uringBuild = opt('--uring-build', null);
+const uringBin = uringBuild ? join(resolve(uringBuild), 'server', 'arabesque') : null;
 const loadBin = join(build, 'tests', 'load', 'arabesque-load');
 const kPerRoom = 64;
 const kMaxViewers = 64 * kPerRoom; // the service's room cap times its per-room cap
@@ -117,13 +117,13 @@ const ensemble1 = await uploadScore(service1.url, ENSEMBLE_SCORE);
 const ensemble2 = await uploadScore(service2.url, ENSEMBLE_SCORE);
 const eventLoop = (svc) => /threads? on (\w+)\)/.exec(svc.log())?.[1] ?? 'unknown';
 results.event_loop = eventLoop(service1);
-const serviceEpoll = epollBin ? await startService(epollBin, ['--threads', '2']) : null;
+const serviceUring = uringBin ? await startService(uringBin, ['--threads', '2']) : null;
 const peerOne = await startPeer(one);
 const peerEight = await startPeer(eight);
 const targets = [
   { name: 'service --threads 1, 1 dancer/room', proc: service1, extra: ['--score', 'ex-01-port-de-bras'] },
   { name: 'service --threads 2, 1 dancer/room', proc: service2, extra: ['--score', 'ex-01-port-de-bras'] },
-  ...(serviceEpoll ? [{ name: 'service (epoll build) --threads 2, 1 dancer/room', proc: serviceEpoll,
+  ...(serviceUring ? [{ name: 'service (io_uring build) --threads 2, 1 dancer/room', proc: serviceUring,
     extra: ['--score', 'ex-01-port-de-bras'] }] : []),
   { name: 'Node peer, 1 dancer/room', proc: peerOne, extra: ['--peer'] },
   { name: 'service --threads 1, 8 dancers/room', proc: service1, extra: ['--score', ensemble1] },
@@ -169,9 +169,9 @@ await peerOne.stop();
 await peerEight.stop();
 await service1.stop();
 await service2.stop();
-if (serviceEpoll) {
-  results.epoll_build_event_loop = eventLoop(serviceEpoll);
-  await serviceEpoll.stop();
+if (serviceUring) {
+  results.uring_build_event_loop = eventLoop(serviceUring);
+  await serviceUring.stop();
 }
 tmp.remove();
 
@@ -194,7 +194,7 @@ const heldRun = (t) => t.runs.filter((r) => r.held).sort((a, b) => b.viewers - a
 const f = (x, d = 2) => (typeof x === 'number' ? x.toFixed(d) : '—');
 const lines = [];
 lines.push(`machine: ${results.machine}; one run of tests/load/capacity.mjs, ${seconds} s windows, generator threads ${loadThreads}, ${results.started}; the service's event loop: ${results.event_loop}` +
-  (serviceEpoll ? ` (and an epoll build: ${results.epoll_build_event_loop})` : ''));
+  (serviceUring ? ` (and the io_uring build: ${results.uring_build_event_loop})` : ''));
 lines.push('');
 lines.push('| figure | value |');
 lines.push('|---|---|');
@@ -205,7 +205,9 @@ for (const [k, v] of Object.entries(results.wire))
 for (const t of targets) {
   const rep = heldRun(t);
   const tail = t.failed === null ? ' (the service\'s cap: 64 rooms × 64)' : ` (not held at ${t.failed})`;
-  lines.push(`| ${t.name}: viewers held at 60 Hz | **${t.held}**${tail}; at that load p99 ${f(rep?.latency_ms?.p99)} ms, dropped ${f(100 * (rep?.frames?.dropped_fraction ?? NaN), 3)} %, server ${f(rep?.server?.cpu_cores)} cores, generator ${f(rep?.load_generator?.cpu_cores)} cores |`);
+  const lost = t.runs.filter((r) => (r.report?.failed ?? 0) > 0 || (r.report?.closed_early ?? 0) > 0);
+  const lostText = lost.length ? `; **${lost.length} run(s) lost connections** (at ${lost.map((r) => r.viewers).join(', ')})` : '';
+  lines.push(`| ${t.name}: viewers held at 60 Hz | **${t.held}**${tail}; at that load p99 ${f(rep?.latency_ms?.p99)} ms, dropped ${f(100 * (rep?.frames?.dropped_fraction ?? NaN), 3)} %, server ${f(rep?.server?.cpu_cores)} cores, generator ${f(rep?.load_generator?.cpu_cores)} cores${lostText} |`);
 }
 lines.push(`| service (better thread count) / Node peer | ${f(results.ratios.one_dancer)}× (1 dancer/room), ${f(results.ratios.eight_dancers)}× (8 dancers/room) |`);
 const perCore = (t) => {
