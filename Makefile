@@ -3,7 +3,7 @@
 #   make test   install what is missing, build, run every test (plain and sanitized builds, a
 #               short fuzz run)
 # Other targets: build, asan, fuzz (long libFuzzer run), fuzz-smoke, bench, load (the capacity
-# run, ~25 min: tests/load/capacity.mjs, with the experimental io_uring build beside it), test-uring, clean.
+# run, ~30 min: tests/load/capacity.mjs, with the experimental io_uring build beside it), test-uring, clean.
 
 JOBS        ?= $(shell nproc)
 BUILD       ?= build
