@@ -77,9 +77,11 @@ ServerProcess::ServerProcess(const std::string& data_dir, std::vector<std::strin
     if (end != std::string::npos) {
       const char* loop = std::getenv("ARABESQUE_EXPECT_LOOP");
       const std::string line = l.substr(at, end - at);
-      if (loop && *loop && line.find(std::string(" on ") + loop + ")") == std::string::npos)
+      if (loop && *loop && line.find(std::string(" on ") + loop + ")") == std::string::npos) {
+        stop(SIGKILL);  // the destructor does not run when the constructor throws
         throw std::runtime_error("the server runs another event loop than " + std::string(loop) +
                                  ": " + line);
+      }
       port_ = static_cast<unsigned short>(std::stoi(l.substr(at + 30)));
       return;
     }
@@ -90,7 +92,9 @@ ServerProcess::ServerProcess(const std::string& data_dir, std::vector<std::strin
     }
     std::this_thread::sleep_for(std::chrono::milliseconds(20));
   }
-  throw std::runtime_error("the server did not start:\n" + log());
+  const std::string started_log = log();
+  stop(SIGKILL);
+  throw std::runtime_error("the server did not start:\n" + started_log);
 }
 
 ServerProcess::~ServerProcess() {
