@@ -51,8 +51,7 @@ target_link_libraries(server_service
 # understood (README, "Streaming"). `make load` builds it in build-uring to measure it beside
 # the default. Needs liburing and a host that allows io_uring (Docker's default seccomp does not).
 option(ARABESQUE_IO_URING "Experimental: build the service on asio's io_uring backend" OFF)
-set(use_io_uring ${ARABESQUE_IO_URING})
-if(use_io_uring)
+if(ARABESQUE_IO_URING)
   find_library(URING_LIBRARY uring)
   find_path(URING_INCLUDE_DIR liburing.h)
   if(NOT URING_LIBRARY OR NOT URING_INCLUDE_DIR)
@@ -64,7 +63,6 @@ if(use_io_uring)
   target_include_directories(server_service PUBLIC ${URING_INCLUDE_DIR})
   target_link_libraries(server_service PUBLIC ${URING_LIBRARY})
 endif()
-set(use_io_uring ${use_io_uring} PARENT_SCOPE)  # tests/server checks the choice took effect
 
 add_executable(arabesque main.cpp)
 target_link_libraries(arabesque PRIVATE server_cli server_service)

@@ -18,14 +18,6 @@ IoPool::IoPool(std::size_t threads) {
   }
 }
 
-const char* IoPool::backend() {
-#if defined(BOOST_ASIO_HAS_IO_URING_AS_DEFAULT)
-  return "io_uring";
-#else
-  return "epoll";
-#endif
-}
-
 boost::asio::io_context& IoPool::next() {
   return *contexts_[next_.fetch_add(1, std::memory_order_relaxed) % contexts_.size()];
 }

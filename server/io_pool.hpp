@@ -22,8 +22,13 @@ class IoPool {
   // 1..64 shards. Throws std::system_error when the event loop cannot be opened (an io_uring
   // build on a host that forbids io_uring).
   explicit IoPool(std::size_t threads);
-  // The event loop this program was built with: "io_uring" or "epoll" (server/CMakeLists.txt).
-  static const char* backend();
+  // The event loop this program was built with (server/CMakeLists.txt, ARABESQUE_IO_URING).
+#if defined(BOOST_ASIO_HAS_IO_URING_AS_DEFAULT)
+  static constexpr bool kIoUring = true;
+#else
+  static constexpr bool kIoUring = false;
+#endif
+  static constexpr const char* backend() { return kIoUring ? "io_uring" : "epoll"; }
   std::size_t size() const { return contexts_.size(); }
   boost::asio::io_context& context(std::size_t shard) { return *contexts_[shard]; }
   // The shard for a new connection, round robin.

@@ -10,9 +10,8 @@
 #include <csignal>
 #include <cstdlib>
 #include <functional>
-#include <optional>
-#include <string_view>
 #include <iostream>
+#include <optional>
 #include <thread>
 #include <vector>
 
@@ -113,7 +112,7 @@ int serve(int argc, char** argv, int first) {
   } catch (const std::exception& e) {
     std::cerr << "arabesque serve: cannot open the " << IoPool::backend() << " event loop: "
               << e.what() << "\n"
-              << (std::string_view(IoPool::backend()) == "io_uring"
+              << (IoPool::kIoUring
                       ? "  this host refuses io_uring (kernel.io_uring_disabled, or a container's "
                         "seccomp profile);\n  build without -DARABESQUE_IO_URING=ON for epoll\n"
                       : "");

@@ -32,8 +32,7 @@ int open_files_of_kind(const std::string& kind) {
 // really opens its own event loop of that kind when the pool is made.
 TEST(IoPool, EachShardOpensTheEventLoopTheBuildChose) {
   EXPECT_STREQ(IoPool::backend(), ARABESQUE_EXPECTED_BACKEND);
-  const std::string kind =
-      std::string(IoPool::backend()) == "io_uring" ? "[io_uring]" : "[eventpoll]";
+  const std::string kind = IoPool::kIoUring ? "[io_uring]" : "[eventpoll]";
   const int before = open_files_of_kind(kind);
   {
     IoPool pool(3);

@@ -26,7 +26,7 @@ frame B at 2
 // Starts the real `arabesque serve` on an ephemeral loopback port with a fresh data folder; the
 // one starter of the Node tests (tests/server, tests/viewer, tests/load). `extra` flags follow
 // the defaults. Options: `bin` (default $ARABESQUE_BIN), `bundled` and `web` folders (default:
-// empty ones). $ARABESQUE_SERVER_BIN, when set, replaces `bin` (make test-epoll runs the tests
+// empty ones). $ARABESQUE_SERVER_BIN, when set, replaces `bin` (make test-uring runs the tests
 // against another build), and $ARABESQUE_EXPECT_LOOP names the event loop its start-up line must
 // show. Resolves to {pid, port, base, log(), stop()}; stop() sends SIGTERM and resolves
 // to the exit code. A server still running when this process exits is killed.

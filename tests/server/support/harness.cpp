@@ -43,12 +43,13 @@ ServerProcess::ServerProcess(const std::string& data_dir, std::vector<std::strin
   log_path_ =
       empty_.path() + "/../" + std::filesystem::path(empty_.path()).filename().string() + ".log";
   // ARABESQUE_SERVER_BIN runs the black-box tests against another build of the program (make
-  // test-epoll); ARABESQUE_EXPECT_LOOP then names the event loop its start-up line must show.
+  // test-uring); ARABESQUE_EXPECT_LOOP then names the event loop its start-up line must show.
   const char* override_bin = std::getenv("ARABESQUE_SERVER_BIN");
+  const std::string bin = override_bin && *override_bin ? override_bin : ARABESQUE_BIN;
   std::vector<std::string> args = {
-      override_bin && *override_bin ? override_bin : ARABESQUE_BIN, "serve",      "--host", "127.0.0.1", "--port",
-      "0",           "--data",     data_dir, "--bundled", bundled.empty() ? empty_.path() : bundled,
-      "--web",       empty_.path()};
+      bin,     "serve",  "--host",  "127.0.0.1", "--port",
+      "0",     "--data", data_dir,  "--bundled", bundled.empty() ? empty_.path() : bundled,
+      "--web", empty_.path()};
   for (auto& e : extra) args.push_back(std::move(e));
   pid_ = fork();
   if (pid_ < 0) throw std::runtime_error("fork failed");
