@@ -10,6 +10,7 @@ if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
 endif()
 
 option(ARABESQUE_SANITIZE "Build everything with AddressSanitizer and UBSan" OFF)
+option(ARABESQUE_TSAN "Build everything with ThreadSanitizer" OFF)
 option(ARABESQUE_FUZZ "Build the libFuzzer targets (needs clang)" OFF)
 option(ARABESQUE_BENCH "Build the Google Benchmark programs" ON)
 option(ARABESQUE_SERVER "Build the server and the arabesque program" ON)
@@ -18,6 +19,10 @@ add_compile_options(-Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-con
 if(ARABESQUE_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)
+endif()
+if(ARABESQUE_TSAN)
+  add_compile_options(-fsanitize=thread -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=thread)
 endif()
 if(ARABESQUE_FUZZ)
   # Every library gets coverage instrumentation; the fuzz executables add -fsanitize=fuzzer.

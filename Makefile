@@ -1,19 +1,20 @@
 # Two commands do everything on a fresh Debian 12 machine:
 #   make run    install what is missing, build, start the service with the bundled scores
-#   make test   install what is missing, build, run every test (plain and sanitized builds, a
+#   make test   install what is missing, build, run every test (the plain build; AddressSanitizer
+#               + UBSan and ThreadSanitizer builds, the service's black-box tests included; a
 #               short fuzz run)
-# Other targets: build, asan, fuzz (long libFuzzer run), fuzz-smoke, bench, load (the capacity
-# run, ~30 min: tests/load/capacity.mjs, with the experimental io_uring build beside it), test-uring, clean.
+# Other targets: build, asan, tsan, fuzz (long libFuzzer run), fuzz-smoke, bench, load (the
+# capacity run, ~25 min: tests/load/capacity.mjs), clean.
 
 JOBS        ?= $(shell nproc)
 BUILD       ?= build
 ASAN_BUILD  ?= build-asan
 FUZZ_BUILD  ?= build-fuzz
-URING_BUILD ?= build-uring
+TSAN_BUILD  ?= build-tsan
 FUZZ_SECONDS ?= 600
 CMAKE_GEN   := -G Ninja
 
-.PHONY: all setup build asan test test-plain test-uring test-asan fuzz fuzz-smoke bench load run clean
+.PHONY: all setup build asan tsan test test-plain test-asan test-tsan fuzz fuzz-smoke bench load run clean
 
 all: build
 
@@ -28,18 +29,23 @@ build: setup $(BUILD)/build.ninja
 
 $(ASAN_BUILD)/build.ninja: CMakeLists.txt
 	cmake -S . -B $(ASAN_BUILD) $(CMAKE_GEN) -DCMAKE_BUILD_TYPE=Debug -DARABESQUE_SANITIZE=ON \
-	  -DARABESQUE_BENCH=OFF -DARABESQUE_SERVER=OFF
+	  -DARABESQUE_BENCH=OFF
 
-# The engine under AddressSanitizer and UBSan (the server has its own plain-build tests).
+# Everything under AddressSanitizer and UBSan, the service and its black-box tests included
+# (the tests start this build's own `arabesque serve`).
 asan: setup $(ASAN_BUILD)/build.ninja
 	cmake --build $(ASAN_BUILD) -j $(JOBS)
 
-# The service built on asio's io_uring backend (-DARABESQUE_IO_URING=ON, experimental): `make
-# load` measures it beside the default epoll build, `make test-uring` runs the black-box service
-# tests against it. Neither is part of make test.
-$(URING_BUILD)/build.ninja: CMakeLists.txt
-	cmake -S . -B $(URING_BUILD) $(CMAKE_GEN) -DCMAKE_BUILD_TYPE=RelWithDebInfo -DARABESQUE_IO_URING=ON \
+# The service and its tests under ThreadSanitizer (only the server's targets are built).
+$(TSAN_BUILD)/build.ninja: CMakeLists.txt
+	cmake -S . -B $(TSAN_BUILD) $(CMAKE_GEN) -DCMAKE_BUILD_TYPE=RelWithDebInfo -DARABESQUE_TSAN=ON \
 	  -DARABESQUE_BENCH=OFF
+
+TSAN_TARGETS := arabesque server_api_test server_ws_test server_hardening_test server_store_test \
+  server_io_pool_test
+
+tsan: setup $(TSAN_BUILD)/build.ninja
+	cmake --build $(TSAN_BUILD) -j $(JOBS) --target $(TSAN_TARGETS)
 
 $(FUZZ_BUILD)/build.ninja: CMakeLists.txt
 	CXX=clang++ cmake -S . -B $(FUZZ_BUILD) $(CMAKE_GEN) -DCMAKE_BUILD_TYPE=RelWithDebInfo \
@@ -61,27 +67,24 @@ test-plain: build
 
 test-asan: asan
 	ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
-	  ctest --test-dir $(ASAN_BUILD) --output-on-failure -j $(JOBS) -LE nosan
+	  ctest --test-dir $(ASAN_BUILD) --output-on-failure -j $(JOBS) -LE 'viewer|load'
 
-# The black-box service tests (api, ws, the Node clients) against the io_uring build's program.
-test-uring: build $(URING_BUILD)/build.ninja
-	cmake --build $(URING_BUILD) -j $(JOBS) --target arabesque
-	ARABESQUE_SERVER_BIN=$(CURDIR)/$(URING_BUILD)/server/arabesque ARABESQUE_EXPECT_LOOP=io_uring \
-	  ctest --test-dir $(BUILD) --output-on-failure -j $(JOBS) -L server
+# The C++ black-box service tests against the ThreadSanitizer build (halts on the first race).
+test-tsan: tsan
+	TSAN_OPTIONS=halt_on_error=1:second_deadlock_stack=1 \
+	  ctest --test-dir $(TSAN_BUILD) --output-on-failure -j $(JOBS) -L server -LE node
 
-test: test-plain test-asan fuzz-smoke
+test: test-plain test-asan test-tsan fuzz-smoke
 
 bench: build
 	scripts/bench.sh $(BUILD)
 
 # The service's capacity against the Node peer under arabesque-load (README, "Benchmarks").
-# The capacity run measures the io_uring build side by side with the default (epoll) build.
-load: build $(URING_BUILD)/build.ninja
-	cmake --build $(URING_BUILD) -j $(JOBS) --target arabesque
-	node tests/load/capacity.mjs --build $(BUILD) --uring-build $(URING_BUILD)
+load: build
+	node tests/load/capacity.mjs --build $(BUILD)
 
 run: build
 	$(BUILD)/server/arabesque serve
 
 clean:
-	rm -rf $(BUILD) $(ASAN_BUILD) $(FUZZ_BUILD) $(URING_BUILD)
+	rm -rf $(BUILD) $(ASAN_BUILD) $(TSAN_BUILD) $(FUZZ_BUILD)

@@ -16,6 +16,8 @@ services:
       ARABESQUE_TICK_HZ: ${ARABESQUE_TICK_HZ:-60}
     volumes:
       - arabesque-data:/var/lib/arabesque
+    ulimits:
+      nofile: 8192           # 1,024 connections + reserve + 4,096 room sockets (DEPLOY.md)
     stop_grace_period: 10s   # SIGTERM drains: sockets close with 1001 within 5 s
 volumes:
   arabesque-data:

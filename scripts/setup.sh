@@ -8,7 +8,6 @@ cd "$(dirname "$0")/.."
 APT_PACKAGES=(
   cmake ninja-build g++ clang libclang-rt-14-dev   # build; clang for libFuzzer
   libboost1.81-dev                                  # Boost.Beast / Asio (server)
-  liburing-dev                                      # the experimental io_uring build (make load, test-uring)
   nlohmann-json3-dev libglm-dev libtinygltf-dev libsqlite3-dev
   libgtest-dev libgmock-dev libbenchmark-dev        # tests and benchmarks
   chromium                                          # the viewer's tests (driven by playwright-core)

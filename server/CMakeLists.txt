@@ -35,7 +35,7 @@ configure_file(${CMAKE_CURRENT_BINARY_DIR}/openapi_json.cpp.in
 add_library(server_service STATIC
   config.cpp io_pool.cpp metrics.cpp service.cpp server.cpp
   storage/store.cpp scores/compiled.cpp rooms/room.cpp rooms/registry.cpp
-  http/api.cpp http/session.cpp ws/session.cpp
+  http/api.cpp http/session.cpp http/sha256.cpp ws/session.cpp
   ${CMAKE_CURRENT_BINARY_DIR}/openapi_json.cpp)
 target_include_directories(server_service PUBLIC ${PROJECT_SOURCE_DIR})
 target_compile_definitions(server_service PRIVATE ARABESQUE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
@@ -43,26 +43,6 @@ target_link_libraries(server_service
   PUBLIC server_routing server_room_clock engine proto Boost::headers SQLite::SQLite3
          Threads::Threads
   PRIVATE nlohmann_json::nlohmann_json)
-
-# The service's event loop: epoll (asio's default on Linux), or with -DARABESQUE_IO_URING=ON
-# asio's io_uring backend, which hands a shard's writes of one tick to the kernel in batches
-# (one io_uring_enter per up to 128 sends). Experimental: less service CPU per frame on the
-# reference machine, but connections were lost under heavy churn in one capacity run, not yet
-# understood (README, "Streaming"). `make load` builds it in build-uring to measure it beside
-# the default. Needs liburing and a host that allows io_uring (Docker's default seccomp does not).
-option(ARABESQUE_IO_URING "Experimental: build the service on asio's io_uring backend" OFF)
-if(ARABESQUE_IO_URING)
-  find_library(URING_LIBRARY uring)
-  find_path(URING_INCLUDE_DIR liburing.h)
-  if(NOT URING_LIBRARY OR NOT URING_INCLUDE_DIR)
-    message(FATAL_ERROR "ARABESQUE_IO_URING=ON needs liburing (Debian: liburing-dev)")
-  endif()
-  message(STATUS "arabesque: the service's event loop is io_uring (experimental)")
-  # PUBLIC: every translation unit that includes asio and links the service must agree.
-  target_compile_definitions(server_service PUBLIC BOOST_ASIO_HAS_IO_URING BOOST_ASIO_DISABLE_EPOLL)
-  target_include_directories(server_service PUBLIC ${URING_INCLUDE_DIR})
-  target_link_libraries(server_service PUBLIC ${URING_LIBRARY})
-endif()
 
 add_executable(arabesque main.cpp)
 target_link_libraries(arabesque PRIVATE server_cli server_service)

@@ -1,5 +1,7 @@
 #include "server/config.hpp"
 
+#include <boost/asio/ip/address.hpp>
+
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
@@ -14,7 +16,7 @@ namespace server {
 const char* const kServeUsage =
     "usage: arabesque serve [--host H] [--port P] [--data DIR] [--tick-hz N] [--origin ORIGIN]...\n"
     "                       [--token T | --no-token] [--bundled DIR] [--web DIR] [--threads N]\n"
-    "                       [--max-db-mib N]\n"
+    "                       [--max-db-mib N] [--allowed-host NAME]...\n"
     "\n"
     "Runs the rehearsal service: the REST API (/api/...), room WebSockets (/ws/rooms/{id}),\n"
     "/livez, /readyz, /metrics and the viewer at /. Runs until SIGINT or SIGTERM, then closes\n"
@@ -25,14 +27,18 @@ const char* const kServeUsage =
     "  --data DIR       data folder holding arabesque.db (ARABESQUE_DATA; default\n"
     "                   $XDG_DATA_HOME/arabesque, else ~/.local/share/arabesque, else ./data)\n"
     "  --tick-hz N      frames per second of new rooms, 10-120 (ARABESQUE_TICK_HZ; default 60)\n"
-    "  --origin ORIGIN  allow browser pages from ORIGIN (e.g. http://tablet.local:8080);\n"
-    "                   repeatable (ARABESQUE_ORIGIN, comma-separated). Without any, only\n"
-    "                   same-origin pages (Origin host = Host header) and non-browser clients\n"
+    "  --origin ORIGIN  also allow browser pages from ORIGIN (e.g. http://tablet.local:8080);\n"
+    "                   repeatable (ARABESQUE_ORIGIN, comma-separated). Same-origin pages\n"
+    "                   (Origin host = Host header) and non-browser clients are always allowed\n"
     "  --token T        access token for writes (POST/PUT/DELETE) and for joining a room as\n"
     "                   conductor: `Authorization: Bearer T`, or `?token=T` on the WebSocket\n"
     "                   URL (ARABESQUE_TOKEN). Off by default on a loopback address; binding\n"
     "                   any other address requires one unless --no-token is given\n"
+    "                   (at least 16 bytes, no spaces)\n"
     "  --no-token       run without a token on a non-loopback address (ARABESQUE_NO_TOKEN=1)\n"
+    "  --allowed-host NAME  without a token, the Host names answered besides localhost, IP\n"
+    "                   addresses and the --origin hosts (DNS rebinding); repeatable\n"
+    "                   (ARABESQUE_ALLOWED_HOSTS, comma-separated)\n"
     "  --bundled DIR    example scores (*.bmn) loaded at start-up; invalid ones are skipped\n"
     "                   with a log line (ARABESQUE_BUNDLED; default ./scores)\n"
     "  --web DIR        the viewer's files served at / (ARABESQUE_WEB; default ./web-viewer)\n"
@@ -70,7 +76,15 @@ bool number(const std::string& text, double lo, double hi, double& out) {
 }  // namespace
 
 bool is_loopback_host(const std::string& host) {
-  return host == "localhost" || host == "::1" || host == "[::1]" || host.rfind("127.", 0) == 0;
+  if (host == "localhost") return true;
+  std::string h = host;
+  if (h.size() > 2 && h.front() == '[' && h.back() == ']') h = h.substr(1, h.size() - 2);
+  boost::system::error_code ec;
+  const auto a = boost::asio::ip::make_address(h, ec);
+  if (ec) return false;
+  if (a.is_v6() && a.to_v6().is_v4_mapped())
+    return boost::asio::ip::make_address_v4(boost::asio::ip::v4_mapped, a.to_v6()).is_loopback();
+  return a.is_loopback();
 }
 
 Config parse_config(int argc, char** argv, int first,
@@ -100,6 +114,13 @@ Config parse_config(int argc, char** argv, int first,
       if (!item.empty()) c.origins.push_back(item);
   }
   if (const char* v = getenv("ARABESQUE_NO_TOKEN")) c.no_token = std::string(v) == "1";
+  if (const char* v = getenv("ARABESQUE_ALLOWED_HOSTS")) {
+    std::stringstream ss(v);
+    std::string item;
+    while (std::getline(ss, item, ','))
+      if (!item.empty()) c.allowed_hosts.push_back(item);
+  }
+  bool flag_hosts = false;
 
   bool flag_origins = false;
   for (int i = first; i < argc; ++i) {
@@ -122,7 +143,7 @@ Config parse_config(int argc, char** argv, int first,
     Setting* hit = nullptr;
     for (auto& x : s)
       if (arg == x.flag) hit = &x;
-    if (!hit && arg != "--origin") {
+    if (!hit && arg != "--origin" && arg != "--allowed-host") {
       c.error = "unknown argument \"" + arg + "\"";
       return c;
     }
@@ -135,6 +156,14 @@ Config parse_config(int argc, char** argv, int first,
     }
     if (hit) {
       hit->value = value;
+    } else if (arg == "--allowed-host") {
+      if (!flag_hosts) c.allowed_hosts.clear();  // flags replace the environment's list
+      flag_hosts = true;
+      if (value.empty()) {
+        c.error = "--allowed-host needs a value";
+        return c;
+      }
+      c.allowed_hosts.push_back(value);
     } else {
       if (!flag_origins) c.origins.clear();  // flags replace the environment's list
       flag_origins = true;
@@ -181,6 +210,16 @@ Config parse_config(int argc, char** argv, int first,
   c.data_dir = get("--data") ? *get("--data") : default_data_dir(getenv);
   if (c.data_dir.empty()) c.error = "--data is empty";
   c.token = get("--token").value_or("");
+  if (get("--token") && c.error.empty()) {
+    const auto blank = c.token.find_first_not_of(" \t\r\n") == std::string::npos;
+    if (c.no_token)
+      c.error = "--token and --no-token contradict each other: give one";
+    else if (blank || c.token.size() < kMinTokenBytes)
+      c.error = "--token must be at least " + std::to_string(kMinTokenBytes) +
+                " bytes and not blank (e.g. `openssl rand -hex 16`)";
+    else if (c.token.find_first_of(" \t\r\n") != std::string::npos)
+      c.error = "--token may not contain spaces or line breaks";
+  }
   c.bundled_dir = get("--bundled") ? *get("--bundled") : default_folder("scores");
   c.web_dir = get("--web") ? *get("--web") : default_folder("web-viewer");
   if (c.error.empty() && c.token.empty() && !c.no_token && !is_loopback_host(c.host))

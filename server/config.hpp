@@ -17,7 +17,9 @@ struct Config {
   std::uint16_t port = 8080;         // 0: an ephemeral port (printed on stderr at start-up)
   std::string data_dir;              // the SQLite database lives here; created if missing
   double tick_hz = 60.0;             // default room tick rate, 10..120 Hz
-  std::vector<std::string> origins;  // allowed Origin values; empty: same-origin only
+  std::vector<std::string> origins;  // allowed Origin values besides the page's own
+  std::vector<std::string> allowed_hosts;  // Host names answered without a token (besides
+                                           // loopback names and IP literals)
   std::string token;                 // required for writes and room control when non-empty
   bool no_token = false;             // explicitly allow a non-loopback bind without a token
   std::string bundled_dir;           // example scores loaded at start-up (*.bmn)
@@ -34,6 +36,10 @@ extern const char* const kServeUsage;
 Config parse_config(int argc, char** argv, int first,
                     const std::function<const char*(const char*)>& getenv);
 
+// True for "localhost" and for addresses in 127.0.0.0/8 or ::1 (an IPv4-mapped one too); a
+// name that only starts with "127." is not one.
 bool is_loopback_host(const std::string& host);
+
+inline constexpr std::size_t kMinTokenBytes = 16;
 
 }  // namespace server

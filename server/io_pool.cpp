@@ -9,9 +9,8 @@ namespace server {
 IoPool::IoPool(std::size_t threads) {
   if (threads == 0) threads = 1;
   for (std::size_t i = 0; i < threads; ++i) {
-    // concurrency hint 1: one thread runs each context, so asio may skip some locking
-    contexts_.push_back(std::make_unique<boost::asio::io_context>(1));
-    // an I/O object opens the event loop (the io_uring or epoll instance) now, so a host that
+    contexts_.push_back(std::make_unique<Shard>());
+    // an I/O object opens the event loop (its epoll instance) now, so a host that
     // refuses it fails here, at start-up, with the error in hand
     boost::asio::steady_timer opens_the_loop(*contexts_.back());
     guards_.push_back(boost::asio::make_work_guard(*contexts_.back()));
@@ -36,6 +35,14 @@ void IoPool::run() {
 
 void IoPool::stop() {
   for (auto& c : contexts_) c->stop();
+}
+
+void IoPool::shutdown() {
+  guards_.clear();
+  // A destroyed handler may post to another shard (a WebSocket leaving its room): the second
+  // round destroys what the first one posted, while every service still exists.
+  for (int round = 0; round < 2; ++round)
+    for (auto& c : contexts_) c->shutdown();
 }
 
 }  // namespace server

@@ -7,6 +7,9 @@
 #include <boost/asio/thread_pool.hpp>
 #include <boost/beast/websocket.hpp>
 
+#include <sys/resource.h>
+
+#include <cerrno>
 #include <csignal>
 #include <cstdlib>
 #include <functional>
@@ -18,6 +21,8 @@
 #include "server/config.hpp"
 #include "server/http/session.hpp"
 #include "server/io_pool.hpp"
+#include "server/rooms/registry.hpp"
+#include "server/rooms/room.hpp"
 #include "server/service.hpp"
 
 namespace server {
@@ -34,7 +39,12 @@ class Listener : public std::enable_shared_from_this<Listener> {
  public:
   // The acceptor runs on shard 0; each accepted socket is bound to the next shard.
   Listener(IoPool& pool, Service& s, net::thread_pool& work, http::Connections& c)
-      : pool_(pool), acceptor_(pool.context(0)), service_(s), work_(work), connections_(c) {}
+      : pool_(pool),
+        acceptor_(pool.context(0)),
+        backoff_(pool.context(0)),
+        service_(s),
+        work_(work),
+        connections_(c) {}
 
   // Throws boost::system::system_error when the address cannot be bound.
   tcp::endpoint open(const std::string& host, std::uint16_t port) {
@@ -59,29 +69,88 @@ class Listener : public std::enable_shared_from_this<Listener> {
         pool_.next(),
         [self = shared_from_this()](boost::system::error_code ec, tcp::socket socket) {
           if (ec == net::error::operation_aborted || !self->acceptor_.is_open()) return;
+          if (ec == net::error::no_descriptors || ec.value() == ENFILE ||
+              ec == net::error::no_buffer_space || ec == net::error::no_memory)
+            return self->back_off(ec);
           if (!ec) {
             auto session = std::make_shared<http::Session>(std::move(socket), self->service_,
                                                            self->work_, self->connections_);
-            if (self->connections_.add(session)) session->run();
+            const auto admit = self->connections_.add(session);
+            if (admit != http::Connections::Admit::refused)
+              session->run(admit == http::Connections::Admit::reserve);
           }
           self->accept();
         });
+  }
+
+  // Out of file descriptors (or kernel memory): free one by closing the longest-idle
+  // connection, log it (at most once per kBackoffLogEvery), and accept again after kBackoff,
+  // instead of spinning on a listen queue that cannot be served.
+  void back_off(const boost::system::error_code& ec) {
+    ++backoffs_;
+    const auto now = std::chrono::steady_clock::now();
+    if (now - last_log_ >= kBackoffLogEvery) {
+      std::cerr << "arabesque serve: cannot accept connections: " << ec.message() << " ("
+                << backoffs_ << " time(s) since the last report; " << connections_.size()
+                << " HTTP connections, " << service_.metrics.sockets.load()
+                << " WebSockets open). Raise the open-files limit (ulimit -n, LimitNOFILE)"
+                << std::endl;
+      last_log_ = now;
+      backoffs_ = 0;
+    }
+    connections_.evict_oldest_idle();
+    backoff_.expires_after(kBackoff);
+    backoff_.async_wait([self = shared_from_this()](const boost::system::error_code& tec) {
+      if (!tec && self->acceptor_.is_open()) self->accept();
+    });
   }
 
   void stop() {
     net::post(acceptor_.get_executor(), [self = shared_from_this()] {
       boost::system::error_code ignored;
       self->acceptor_.close(ignored);
+      self->backoff_.cancel();
     });
   }
 
  private:
+  static constexpr std::chrono::milliseconds kBackoff{100};
+  static constexpr std::chrono::seconds kBackoffLogEvery{10};
   IoPool& pool_;
   tcp::acceptor acceptor_;
+  net::steady_timer backoff_;
+  std::chrono::steady_clock::time_point last_log_{};
+  long backoffs_ = 0;
   Service& service_;
   net::thread_pool& work_;
   http::Connections& connections_;
 };
+
+// The open files the service's limits can use: every HTTP connection and reserve place, every
+// room socket, and a margin for the database, the event loops and the viewer's files.
+constexpr rlim_t kFilesNeeded =
+    http::kMaxConnections + http::kReserveConnections + rooms::kMaxRooms * rooms::kMaxClientsPerRoom +
+    64;
+
+// Raises the soft open-files limit towards kFilesNeeded (up to the hard limit); a warning when
+// it stays below.
+void raise_open_files_limit() {
+  rlimit l{};
+  if (getrlimit(RLIMIT_NOFILE, &l) != 0) return;
+  if (l.rlim_cur < kFilesNeeded) {
+    rlimit want = l;
+    want.rlim_cur = l.rlim_max == RLIM_INFINITY ? kFilesNeeded : std::min(kFilesNeeded, l.rlim_max);
+    if (setrlimit(RLIMIT_NOFILE, &want) == 0) l = want;
+  }
+  if (l.rlim_cur < kFilesNeeded)
+    std::cerr << "arabesque serve: warning: the open-files limit is " << l.rlim_cur
+              << "; the service's limits need " << kFilesNeeded << " (" << http::kMaxConnections
+              << " HTTP connections + " << http::kReserveConnections << " reserve, "
+              << rooms::kMaxRooms * rooms::kMaxClientsPerRoom
+              << " room sockets, 64 more): past it new connections wait (raise LimitNOFILE or "
+                 "ulimit -n)"
+              << std::endl;
+}
 
 }  // namespace
 
@@ -96,6 +165,7 @@ int serve(int argc, char** argv, int first) {
     return 2;
   }
   std::signal(SIGPIPE, SIG_IGN);
+  raise_open_files_limit();
 
   std::unique_ptr<storage::Store> store;
   try {
@@ -111,11 +181,7 @@ int serve(int argc, char** argv, int first) {
     pool_storage.emplace(static_cast<std::size_t>(config.threads));
   } catch (const std::exception& e) {
     std::cerr << "arabesque serve: cannot open the " << IoPool::backend() << " event loop: "
-              << e.what() << "\n"
-              << (IoPool::kIoUring
-                      ? "  this host refuses io_uring (kernel.io_uring_disabled, or a container's "
-                        "seccomp profile);\n  build without -DARABESQUE_IO_URING=ON for epoll\n"
-                      : "");
+              << e.what() << "\n";
     return 1;
   }
   IoPool& pool = *pool_storage;
@@ -124,8 +190,12 @@ int serve(int argc, char** argv, int first) {
   net::signal_set signals(ioc, SIGINT, SIGTERM);
   Service service(config, std::move(store), pool);
   load_bundled(service);
-  net::thread_pool work(kWorkerThreads);
+  // Lifetimes: a pending handler on a shard or on the worker pool may hold the last reference
+  // to a connection, whose destructor uses `connections` and `service`; so both are declared
+  // before the worker pool, and every handler is destroyed (work.join, pool.shutdown) before
+  // either of them.
   http::Connections connections;
+  net::thread_pool work(kWorkerThreads);
   auto listener = std::make_shared<Listener>(pool, service, work, connections);
   tcp::endpoint ep;
   try {
@@ -136,10 +206,19 @@ int serve(int argc, char** argv, int first) {
     return 1;
   }
   listener->accept();
+  std::size_t scores_stored = 0;
+  try {
+    scores_stored = service.store->list().size();
+  } catch (const storage::StoreError& e) {
+    std::cerr << "arabesque serve: cannot list the stored scores: " << e.what() << std::endl;
+    return 1;
+  }
   const std::string shown =
       ep.address().is_v6() ? "[" + ep.address().to_string() + "]" : ep.address().to_string();
   std::cerr << "arabesque serve: listening on http://" << shown << ":" << ep.port() << " (data "
-            << config.data_dir << (config.token.empty() ? ", no access token" : ", access token")
+            << config.data_dir << ", " << scores_stored
+            << (scores_stored == 1 ? " score" : " scores")
+            << (config.token.empty() ? ", no access token" : ", access token")
             << ", " << pool.size() << (pool.size() == 1 ? " I/O thread on " : " I/O threads on ")
             << IoPool::backend() << ")" << std::endl;
 
@@ -170,7 +249,9 @@ int serve(int argc, char** argv, int first) {
   });
 
   pool.run();
+  work.stop();  // requests not started yet are dropped with their connections
   work.join();
+  pool.shutdown();
   std::cerr << "arabesque serve: stopped" << std::endl;
   return 0;
 }

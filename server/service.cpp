@@ -24,13 +24,30 @@ std::shared_ptr<const scores::Compiled> CompiledCache::find(const std::string& i
 void CompiledCache::put(const std::string& id, int revision,
                         std::shared_ptr<const scores::Compiled> c) {
   std::lock_guard lock(mu_);
+  entries_.remove_if([&](const Entry& e) {
+    const bool same = e.id == id && e.revision == revision;
+    if (same) bytes_ -= e.compiled->bytes;
+    return same;
+  });
+  bytes_ += c->bytes;
   entries_.push_front({id, revision, std::move(c)});
-  while (entries_.size() > kCapacity) entries_.pop_back();
+  while (entries_.size() > kCapacity || (entries_.size() > 1 && bytes_ > kCapacityBytes)) {
+    bytes_ -= entries_.back().compiled->bytes;
+    entries_.pop_back();
+  }
 }
 
 void CompiledCache::forget(const std::string& id) {
   std::lock_guard lock(mu_);
-  entries_.remove_if([&](const Entry& e) { return e.id == id; });
+  entries_.remove_if([&](const Entry& e) {
+    if (e.id == id) bytes_ -= e.compiled->bytes;
+    return e.id == id;
+  });
+}
+
+std::size_t CompiledCache::bytes() {
+  std::lock_guard lock(mu_);
+  return bytes_;
 }
 
 std::shared_ptr<const scores::Compiled> Service::compiled(const storage::Revision& r) {

@@ -20,10 +20,13 @@
 
 namespace server {
 
-// The most recently used compiled revisions, by (score id, revision).
+// The most recently used compiled revisions, by (score id, revision): at most kCapacity of them
+// and kCapacityBytes together (Compiled::bytes); the newest is kept whatever its size.
 class CompiledCache {
  public:
   static constexpr std::size_t kCapacity = 16;
+  static constexpr std::size_t kCapacityBytes = 256u << 20;
+  std::size_t bytes();
   std::shared_ptr<const scores::Compiled> find(const std::string& id, int revision);
   void put(const std::string& id, int revision, std::shared_ptr<const scores::Compiled> c);
   void forget(const std::string& id);
@@ -36,6 +39,7 @@ class CompiledCache {
   };
   std::mutex mu_;
   std::list<Entry> entries_;  // most recent first
+  std::size_t bytes_ = 0;
 };
 
 struct Service {
@@ -48,6 +52,7 @@ struct Service {
   rooms::Registry rooms;
   CompiledCache cache;
   std::atomic<bool> draining{false};
+  std::atomic<int> exports_running{0};  // exports being written (http/api.hpp)
 
   // A revision's compiled form (from the cache, or compiled now from the stored text).
   // nullptr when the stored text no longer compiles (an engine change); throws StoreError.

@@ -1108,7 +1108,8 @@ int append_accessor(tinygltf::Model& model, std::span<const float> values, int t
 std::vector<std::uint8_t> write_glb(const tinygltf::Model& model) {
   tinygltf::TinyGLTF io;
   std::ostringstream out;
-  if (!io.WriteGltfSceneToStream(&model, out, false, true)) return {};
+  // a stream that failed part-way (out of memory) holds a truncated file: never return it
+  if (!io.WriteGltfSceneToStream(&model, out, false, true) || !out) return {};
   const std::string bytes = out.str();
   return std::vector<std::uint8_t>(bytes.begin(), bytes.end());
 }

@@ -2,8 +2,12 @@
 
 #include <boost/beast/version.hpp>
 
+#include <boost/asio/ip/address.hpp>
+
+#include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <iostream>
 
 #include <nlohmann/json.hpp>
 
@@ -11,6 +15,7 @@
 #include "engine/exports/bvh_export.hpp"
 #include "engine/exports/gltf_export.hpp"
 #include "server/http/router.hpp"
+#include "server/http/sha256.hpp"
 
 namespace server::http {
 
@@ -91,6 +96,9 @@ json room_json(const rooms::RoomInfo& i, const Request& req) {
 
 Response storage_problem(Service& s, const Request& req, const storage::StoreError& e) {
   s.metrics.storage_errors++;
+  if (e.kind() == storage::StoreError::Kind::corrupt)
+    return problem_for(req, 503, "Service Unavailable",
+                       "the database is corrupt; nothing was stored. The operator must restore it");
   if (e.kind() == storage::StoreError::Kind::full)
     return problem_for(req, 507, "Insufficient Storage",
                        "the score could not be stored: the storage is full; nothing was stored");
@@ -156,6 +164,29 @@ std::optional<Response> compile_body(Service& s, const Request& req, scores::Com
   return make(422, req, p.dump(), "application/problem+json");
 }
 
+// The CSP sources of the page's inline scripts (its import map): "'sha256-…' …".
+std::string inline_script_hashes(std::string_view html) {
+  std::string out;
+  for (std::size_t at = html.find("<script"); at != std::string_view::npos;
+       at = html.find("<script", at + 7)) {
+    const std::size_t open_end = html.find('>', at);
+    if (open_end == std::string_view::npos) break;
+    if (html.substr(at, open_end - at).find(" src=") != std::string_view::npos) continue;
+    const std::size_t close = html.find("</script>", open_end);
+    if (close == std::string_view::npos) break;
+    const auto digest = sha256(html.substr(open_end + 1, close - open_end - 1));
+    out += " 'sha256-" + base64(digest.data(), digest.size()) + "'";
+  }
+  return out;
+}
+
+std::string content_security_policy(const std::string& script_hashes) {
+  return "default-src 'self'; script-src 'self'" + script_hashes +
+         "; style-src 'self'; img-src 'self' data: blob:; connect-src 'self'; "
+         "media-src 'self' blob:; worker-src 'self' blob:; object-src 'none'; base-uri 'none'; "
+         "form-action 'self'; frame-ancestors 'none'";
+}
+
 Response static_file(const Service& s, const Request& req, const Match& m) {
   namespace fs = std::filesystem;
   std::error_code ec;
@@ -183,8 +214,11 @@ Response static_file(const Service& s, const Request& req, const Match& m) {
         "<a href=\"/api/scores\">/api/scores</a>, <a href=\"/api/rooms\">/api/rooms</a> and "
         "<a href=\"/api/openapi.json\">/api/openapi.json</a>.</p></body></html>\n";
   }
+  const bool html = type.rfind("text/html", 0) == 0;
+  std::string csp_scripts;
+  if (html) csp_scripts = inline_script_hashes(body);
   Response res = make(200, req, std::move(body), type);
-  res.set("X-Content-Type-Options", "nosniff");
+  if (html) res.set("Content-Security-Policy", content_security_policy(csp_scripts));
   if (req.method() == bhttp::verb::head) {
     const auto size = res.body().size();
     res.body().clear();
@@ -192,6 +226,30 @@ Response static_file(const Service& s, const Request& req, const Match& m) {
   }
   return res;
 }
+
+// A GLB whose header's total length is the size written (a short write is never a 200).
+bool glb_complete(const std::vector<std::uint8_t>& b) {
+  if (b.size() < 12 || b[0] != 'g' || b[1] != 'l' || b[2] != 'T' || b[3] != 'F') return false;
+  const std::uint32_t length = std::uint32_t{b[8]} | (std::uint32_t{b[9]} << 8) |
+                               (std::uint32_t{b[10]} << 16) | (std::uint32_t{b[11]} << 24);
+  return length == b.size();
+}
+
+// One of the kMaxConcurrentExports slots, held for the scope; false when none is free.
+class ExportSlot {
+ public:
+  explicit ExportSlot(std::atomic<int>& running) : running_(running) {
+    held_ = running_.fetch_add(1) < kMaxConcurrentExports;
+  }
+  ~ExportSlot() { running_.fetch_sub(1); }
+  ExportSlot(const ExportSlot&) = delete;
+  ExportSlot& operator=(const ExportSlot&) = delete;
+  explicit operator bool() const { return held_; }
+
+ private:
+  std::atomic<int>& running_;
+  bool held_ = false;
+};
 
 Response create_room(Service& s, const Request& req) {
   if (!media_type_is(req, "application/json"))
@@ -270,12 +328,12 @@ std::optional<Response> check_access(const Service& s, const Request& req, bool 
                                      std::string_view query_token) {
   const std::string_view origin = req[bhttp::field::origin];
   if (!origin.empty()) {
-    bool allowed = false;
-    for (const auto& o : s.config.origins) allowed = allowed || o == origin;
-    if (s.config.origins.empty()) {
-      const std::string host(req[bhttp::field::host]);
-      allowed = origin == "http://" + host || origin == "https://" + host;
-    }
+    // the page's own origin, and every --origin
+    const std::string given = normalize_origin(origin);
+    const std::string host(req[bhttp::field::host]);
+    bool allowed = !host.empty() && (given == normalize_origin("http://" + host) ||
+                                     given == normalize_origin("https://" + host));
+    for (const auto& o : s.config.origins) allowed = allowed || normalize_origin(o) == given;
     if (!allowed)
       return problem_for(req, 403, "Forbidden",
                          "pages from origin " + std::string(origin) +
@@ -294,6 +352,109 @@ std::optional<Response> check_access(const Service& s, const Request& req, bool 
     }
   }
   return std::nullopt;
+}
+
+namespace {
+
+std::string lower(std::string_view s) {
+  std::string out(s);
+  for (char& c : out)
+    if (c >= 'A' && c <= 'Z') c = static_cast<char>(c + 32);
+  return out;
+}
+
+std::string_view trim(std::string_view s) {
+  while (!s.empty() && (s.front() == ' ' || s.front() == '\t')) s.remove_prefix(1);
+  while (!s.empty() && (s.back() == ' ' || s.back() == '\t')) s.remove_suffix(1);
+  return s;
+}
+
+// The host part of a Host value or authority: "[::1]:80" -> "::1", "Name:80" -> "name".
+std::string host_of(std::string_view authority) {
+  authority = trim(authority);
+  if (!authority.empty() && authority.front() == '[') {
+    const std::size_t close = authority.find(']');
+    if (close == std::string_view::npos) return {};
+    const std::string_view rest = authority.substr(close + 1);
+    if (!rest.empty() && rest.front() != ':') return {};
+    return lower(authority.substr(1, close - 1));
+  }
+  const std::size_t colon = authority.rfind(':');
+  if (colon != std::string_view::npos && authority.find(':') != colon) return {};  // bare IPv6
+  std::string h = lower(authority.substr(0, colon));
+  if (!h.empty() && h.back() == '.') h.pop_back();  // "localhost." is "localhost"
+  return h;
+}
+
+}  // namespace
+
+std::string normalize_origin(std::string_view origin) {
+  std::string o = lower(trim(origin));
+  while (!o.empty() && o.back() == '/') o.pop_back();
+  for (const auto& [scheme, port] : {std::pair{"http://", ":80"}, std::pair{"https://", ":443"}})
+    if (o.rfind(scheme, 0) == 0 && o.size() > std::string_view(port).size() &&
+        o.compare(o.size() - std::string_view(port).size(), std::string_view::npos, port) == 0)
+      o.resize(o.size() - std::string_view(port).size());
+  return o;
+}
+
+bool host_allowed(const Config& c, std::string_view host_value) {
+  const std::string h = host_of(host_value);
+  if (h.empty()) return false;
+  if (h == "localhost" || (h.size() > 10 && h.compare(h.size() - 10, 10, ".localhost") == 0))
+    return true;
+  boost::system::error_code ec;
+  boost::asio::ip::make_address(h, ec);
+  if (!ec) return true;  // an address literal cannot be rebound
+  for (const auto& name : c.allowed_hosts)
+    if (host_of(name) == h) return true;
+  for (const auto& o : c.origins) {
+    const std::string n = normalize_origin(o);
+    const std::size_t scheme_end = n.find("://");
+    if (scheme_end != std::string::npos && host_of(n.substr(scheme_end + 3)) == h) return true;
+  }
+  return false;
+}
+
+std::optional<Response> check_head(const Service& s, const Request& req) {
+  const unsigned v = req.version();
+  auto refuse = [&](unsigned status, std::string_view title, std::string detail) {
+    return problem(status, title, detail, v, false);
+  };
+  const std::size_t hosts = req.count(bhttp::field::host);
+  if (hosts > 1) return refuse(400, "Bad Request", "the request has more than one Host header");
+  if (hosts == 0 && v >= 11) return refuse(400, "Bad Request", "an HTTP/1.1 request needs a Host header");
+  const std::size_t codings = req.count(bhttp::field::transfer_encoding);
+  if (codings > 0) {
+    if (v < 11) return refuse(400, "Bad Request", "Transfer-Encoding is not allowed in HTTP/1.0");
+    if (req.count(bhttp::field::content_length) > 0)
+      return refuse(400, "Bad Request", "a request may not have both Transfer-Encoding and Content-Length");
+    const std::string te = lower(trim(req[bhttp::field::transfer_encoding]));
+    if (codings > 1 || te != "chunked")
+      return refuse(501, "Not Implemented",
+                    "the only transfer coding this service reads is \"chunked\"");
+  }
+  // (an HTTP/1.0 request without Host comes from no browser, so it cannot be a rebinding)
+  if (s.config.token.empty() && hosts == 1 && !host_allowed(s.config, req[bhttp::field::host]))
+    return refuse(403, "Forbidden",
+                  "Host \"" + std::string(req[bhttp::field::host]).substr(0, 100) +
+                      "\" is not a name of this service (see serve --allowed-host)");
+  return std::nullopt;
+}
+
+void add_security_headers(Response& res) {
+  res.set("X-Content-Type-Options", "nosniff");
+  res.set("Referrer-Policy", "no-referrer");
+  if (res[bhttp::field::content_type].starts_with("text/html")) {
+    if (res["Content-Security-Policy"].empty())
+      res.set("Content-Security-Policy", content_security_policy(""));
+    res.set(bhttp::field::x_frame_options, "DENY");
+  }
+}
+
+bool answered_inline(std::string_view method, std::string_view target) {
+  const Route r = match(method, target).route;
+  return r == Route::livez || r == Route::readyz || r == Route::metrics;
 }
 
 Response handle(Service& s, const Request& req) {
@@ -325,7 +486,7 @@ Response handle(Service& s, const Request& req) {
         if (s.draining)
           return problem_for(req, 503, "Service Unavailable", "the service is shutting down");
         if (!s.store->healthy())
-          return problem_for(req, 503, "Service Unavailable", "the database does not answer");
+          return problem_for(req, 503, "Service Unavailable", "the database does not answer or is corrupt");
         return json_response(200, req, {{"status", "ready"}});
       case Route::metrics:
         return make(200, req, s.metrics.render(), "text/plain; version=0.0.4; charset=utf-8");
@@ -391,11 +552,31 @@ Response handle(Service& s, const Request& req) {
         if (bad) return *bad;
         const auto& r = rc.revision;
         const auto& c = rc.compiled;
+        const double fps = engine::exports::GltfExportOptions{}.fps;
+        const std::size_t dancers =
+            m.route == Route::score_export_glb ? c->motion.dancer_count() : 1;
+        const double frames = (std::ceil(c->motion.duration() * fps) + 1.0) *
+                              static_cast<double>(dancers);
+        if (frames > static_cast<double>(kMaxExportDancerFrames))
+          return problem_for(
+              req, 422, "The export is too long",
+              "this export would hold " + std::to_string(static_cast<long long>(frames)) +
+                  " sampled poses (dancers x frames at " + std::to_string(static_cast<int>(fps)) +
+                  " fps); the limit is " + std::to_string(kMaxExportDancerFrames) +
+                  ". Export one dancer (export.bvh?dancer=ID) or a shorter score",
+              "urn:arabesque:problem:export-too-long");
+        ExportSlot slot(s.exports_running);
+        if (!slot) {
+          Response busy = problem_for(req, 503, "Service Unavailable",
+                                      "another export is being written; retry in a moment");
+          busy.set(bhttp::field::retry_after, "2");
+          return busy;
+        }
         const std::string base = "attachment; filename=\"" + r.id + "-r" +
                                  std::to_string(r.revision);
         if (m.route == Route::score_export_glb) {
           const auto bytes = engine::exports::export_glb(c->motion);
-          if (bytes.empty())
+          if (!glb_complete(bytes))
             return problem_for(req, 500, "Internal Server Error", "the GLB could not be written");
           Response res = make(200, req, std::string(bytes.begin(), bytes.end()), "model/gltf-binary");
           res.set(bhttp::field::content_disposition, base + ".glb\"");
@@ -458,6 +639,8 @@ Response handle(Service& s, const Request& req) {
   } catch (const storage::StoreError& e) {
     return storage_problem(s, req, e);
   } catch (const std::exception& e) {
+    std::cerr << "arabesque serve: " << req.method_string() << " "
+              << std::string(req.target()).substr(0, 200) << " failed: " << e.what() << std::endl;
     return problem_for(req, 500, "Internal Server Error", "the request failed");
   }
   return problem_for(req, 404, "Not Found", "no such resource");

@@ -43,4 +43,37 @@ std::optional<Response> check_access(const Service& s, const Request& req, bool 
 // The body limit for a request with this method and target (kMaxScoreBody or kMaxOtherBody).
 std::size_t body_limit(std::string_view method, std::string_view target);
 
+// The request head, checked before anything else is done with it; a refusal (to be sent with
+// the connection closed) or nullopt:
+//  - framing (RFC 9112 §3.2, §6.1, §6.3): an HTTP/1.1 request without a Host, any request with
+//    two, Transfer-Encoding on HTTP/1.0 or together with Content-Length: 400; a transfer coding
+//    other than exactly `chunked`: 501 (so that no body is ever read as a second request);
+//  - without an access token, the Host must name this service (against DNS rebinding):
+//    host_allowed(), else 403.
+std::optional<Response> check_head(const Service& s, const Request& req);
+
+// A Host header value (name or address, optional :port) that a service without a token answers:
+// `localhost` and `*.localhost`, IP address literals (a rebinding attack needs a DNS name), the
+// configured --allowed-host names and the hosts of the --origin values. Case-insensitive.
+bool host_allowed(const Config& c, std::string_view host);
+
+// "Scheme://host[:port]" lower-cased, without a trailing '/' and without the scheme's default
+// port, for comparing Origin values.
+std::string normalize_origin(std::string_view origin);
+
+// Headers on every answer: X-Content-Type-Options nosniff, Referrer-Policy no-referrer, and on
+// HTML a Content-Security-Policy (own origin only, the page's inline import map by its hash,
+// no framing) and X-Frame-Options DENY.
+void add_security_headers(Response& res);
+
+// Health and metrics routes are answered on the I/O thread (never queued behind the worker
+// pool's exports and compiles): true for /livez, /readyz and /metrics.
+bool answered_inline(std::string_view method, std::string_view target);
+
+// Exports: at most kMaxExportDancerFrames sampled poses (dancers x frames at the export's
+// frame rate) per export, past it 422 (urn:arabesque:problem:export-too-long); at most
+// kMaxConcurrentExports at once, past it 503 with Retry-After.
+inline constexpr std::size_t kMaxExportDancerFrames = 54000;  // 30 min of one dancer at 30 fps
+inline constexpr int kMaxConcurrentExports = 1;
+
 }  // namespace server::http

@@ -17,11 +17,59 @@ namespace beast = boost::beast;
 namespace net = boost::asio;
 namespace websocket = beast::websocket;
 
-bool Connections::add(const std::shared_ptr<Session>& s) {
-  std::lock_guard lock(mu_);
-  if (open_.size() >= kMaxConnections) return false;
-  open_[s.get()] = s;
+namespace {
+std::int64_t steady_us() {
+  return std::chrono::duration_cast<std::chrono::microseconds>(
+             std::chrono::steady_clock::now().time_since_epoch())
+      .count();
+}
+}  // namespace
+
+std::shared_ptr<Session> Connections::oldest_idle_locked() {
+  std::shared_ptr<Session> oldest;
+  std::int64_t since = 0;
+  for (auto& [k, w] : open_)
+    if (auto s = w.lock()) {
+      const std::int64_t t = s->idle_since_us();
+      if (t != 0 && (!oldest || t < since)) {
+        oldest = std::move(s);
+        since = t;
+      }
+    }
+  return oldest;
+}
+
+Connections::Admit Connections::add(const std::shared_ptr<Session>& s) {
+  std::shared_ptr<Session> evicted;
+  Admit admit = Admit::normal;
+  {
+    std::lock_guard lock(mu_);
+    if (open_.size() >= kMaxConnections) {
+      evicted = oldest_idle_locked();
+      if (!evicted) admit = open_.size() < kMaxConnections + kReserveConnections
+                                ? Admit::reserve
+                                : Admit::refused;
+    }
+    if (admit != Admit::refused) open_[s.get()] = s;
+  }
+  if (evicted) evicted->evict();  // outside the lock: it may be the last reference
+  return admit;
+}
+
+bool Connections::evict_oldest_idle() {
+  std::shared_ptr<Session> evicted;
+  {
+    std::lock_guard lock(mu_);
+    evicted = oldest_idle_locked();
+  }
+  if (!evicted) return false;
+  evicted->evict();
   return true;
+}
+
+bool Connections::under_pressure() {
+  std::lock_guard lock(mu_);
+  return open_.size() >= kPressureConnections;
 }
 
 void Connections::remove(const Session* s) {
@@ -54,7 +102,9 @@ Session::Session(net::ip::tcp::socket&& socket, Service& service, net::thread_po
 
 Session::~Session() { connections_.remove(this); }
 
-void Session::run() {
+void Session::run(bool reserve) {
+  reserve_ = reserve;
+  idle_since_us_ = steady_us();  // waiting for the first head from now on
   net::dispatch(stream_.get_executor(),
                 beast::bind_front_handler(&Session::do_read, shared_from_this()));
 }
@@ -62,6 +112,12 @@ void Session::run() {
 void Session::drain() {
   net::post(stream_.get_executor(), [self = shared_from_this()] {
     self->draining_ = true;
+    if (self->idle_ && !self->handed_over_) self->close();
+  });
+}
+
+void Session::evict() {
+  net::post(stream_.get_executor(), [self = shared_from_this()] {
     if (self->idle_ && !self->handed_over_) self->close();
   });
 }
@@ -78,7 +134,9 @@ void Session::do_read() {
   parser_->header_limit(static_cast<std::uint32_t>(kMaxHeaderBytes));
   parser_->body_limit(kMaxScoreBody);  // the largest; the route's limit is set after the header
   idle_ = true;
-  stream_.expires_after(kReadTimeout);
+  if (idle_since_us_.load(std::memory_order_relaxed) == 0) idle_since_us_ = steady_us();
+  stream_.expires_after(reserve_ || connections_.under_pressure() ? kPressureReadTimeout
+                                                                  : kReadTimeout);
   beast::http::async_read_header(
       stream_, buffer_, *parser_,
       beast::bind_front_handler(&Session::on_header, shared_from_this()));
@@ -86,6 +144,7 @@ void Session::do_read() {
 
 void Session::on_header(beast::error_code ec, std::size_t) {
   idle_ = false;
+  idle_since_us_ = 0;
   started_ = std::chrono::steady_clock::now();
   if (ec == beast::http::error::end_of_stream || ec == net::error::operation_aborted ||
       ec == beast::error::timeout || ec == net::error::eof || ec == net::error::connection_reset)
@@ -107,6 +166,15 @@ void Session::on_header(beast::error_code ec, std::size_t) {
   const auto& req = parser_->get();
   method_ = std::string(req.method_string());
   target_ = std::string(req.target());
+  if (auto refused = check_head(service_, req)) return send(std::move(*refused));
+  if (reserve_ && !websocket::is_upgrade(req) &&
+      !answered_inline(req.method_string(), req.target())) {
+    Response busy = problem(503, "Service Unavailable",
+                            "the service has its maximum number of connections; retry shortly",
+                            req.version(), false);
+    busy.set(beast::http::field::retry_after, "1");
+    return send(std::move(busy));
+  }
   if (websocket::is_upgrade(req)) return upgrade();
   const std::size_t limit = body_limit(req.method_string(), req.target());
   if (parser_->content_length() && *parser_->content_length() > limit)
@@ -147,6 +215,11 @@ void Session::on_body(beast::error_code ec, std::size_t) {
 }
 
 void Session::dispatch_request() {
+  if (answered_inline(parser_->get().method_string(), parser_->get().target())) {
+    // cheap and never blocking: answered here, so a busy worker pool cannot delay them
+    const Request req = parser_->release();
+    return send(handle(service_, req));
+  }
   auto req = std::make_shared<Request>(parser_->release());
   net::post(work_, [self = shared_from_this(), req] {
     Response res = handle(self->service_, *req);
@@ -201,6 +274,7 @@ void Session::send(Response res) {
   service_.metrics.http_requests++;
   if (status >= 400) service_.metrics.http_errors++;
   log(status, res.body().size());
+  add_security_headers(res);
   response_ = std::make_shared<Response>(std::move(res));
   const bool keep = response_->keep_alive();
   stream_.expires_after(kReadTimeout);
@@ -219,6 +293,30 @@ void Session::on_write(bool keep_alive, beast::error_code ec, std::size_t) {
   do_read();
 }
 
+std::string redact_query(std::string_view target) {
+  const std::size_t q = target.find('?');
+  if (q == std::string_view::npos) return std::string(target);
+  std::string out(target.substr(0, q + 1));
+  std::string_view rest = target.substr(q + 1);
+  bool first = true;
+  while (true) {
+    const std::size_t amp = rest.find('&');
+    const std::string_view item = rest.substr(0, amp);
+    const std::size_t eq = item.find('=');
+    const auto key = percent_decode(item.substr(0, eq), true);
+    if (!first) out += '&';
+    first = false;
+    const bool token = key && key->size() == 5 && beast::iequals(*key, "token");
+    if (eq != std::string_view::npos && (!key || token))
+      out.append(item.substr(0, eq)).append("=-");
+    else
+      out.append(item);
+    if (amp == std::string_view::npos) break;
+    rest = rest.substr(amp + 1);
+  }
+  return out;
+}
+
 void Session::log(unsigned status, std::size_t bytes) const {
   const auto ms =
       std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - started_)
@@ -228,13 +326,7 @@ void Session::log(unsigned status, std::size_t bytes) const {
   std::tm tm{};
   gmtime_r(&now, &tm);
   std::strftime(when, sizeof when, "%Y-%m-%dT%H:%M:%SZ", &tm);
-  std::string target = target_.substr(0, 256);
-  // never log the access token
-  for (std::size_t at = target.find("token="); at != std::string::npos;
-       at = target.find("token=", at + 1)) {
-    const std::size_t end = std::min(target.find('&', at), target.size());
-    target.replace(at + 6, end - at - 6, "-");
-  }
+  std::string target = redact_query(target_).substr(0, 256);
   for (char& c : target)
     if (static_cast<unsigned char>(c) < 0x20 || c == '"' || c == 0x7f) c = '?';
   char line[512];

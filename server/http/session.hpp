@@ -7,8 +7,16 @@
 // shared_from_this keeps the session alive while an operation is pending.
 //
 // Limits: request line + headers kMaxHeaderBytes (431 past it), body kMaxScoreBody for
-// POST/PUT /api/scores and kMaxOtherBody otherwise (413), kReadTimeout to read a request
-// (the connection is closed), at most kMaxConnections open connections.
+// POST/PUT /api/scores and kMaxOtherBody otherwise (413); kReadTimeout to read a request head
+// (kPressureReadTimeout while kPressureConnections or more are open), kBodyTimeout for its body
+// (the connection is closed).
+//
+// Connections (class Connections): up to kMaxConnections are served normally. When that many
+// are open, a new one evicts the connection that has waited longest for a request head (an
+// idle keep-alive or a client that never sent one); when none is waiting, it takes one of
+// kReserveConnections reserve places, which answer only /livez, /readyz, /metrics and
+// WebSocket upgrades (anything else: 503 with Retry-After) and wait at most
+// kPressureReadTimeout for a head. Past the reserve, new connections are closed at once.
 #pragma once
 
 #include <boost/asio/ip/tcp.hpp>
@@ -16,6 +24,7 @@
 #include <boost/beast/core.hpp>
 #include <boost/beast/http.hpp>
 
+#include <atomic>
 #include <chrono>
 #include <map>
 #include <memory>
@@ -28,31 +37,48 @@
 namespace server::http {
 
 inline constexpr std::chrono::seconds kReadTimeout{30};
+inline constexpr std::chrono::seconds kPressureReadTimeout{5};
 inline constexpr std::chrono::seconds kBodyTimeout{60};
 inline constexpr std::size_t kMaxConnections = 1024;
+inline constexpr std::size_t kReserveConnections = 64;
+inline constexpr std::size_t kPressureConnections = kMaxConnections * 3 / 4;
 
 class Session;
 
-// The open HTTP connections, so that a drain can end idle keep-alive ones. Thread-safe.
+// The open HTTP connections: admission, eviction of the longest-idle one, the drain.
+// Thread-safe.
 class Connections {
  public:
-  bool add(const std::shared_ptr<Session>& s);  // false: too many connections
+  enum class Admit { normal, reserve, refused };
+  Admit add(const std::shared_ptr<Session>& s);
   void remove(const Session* s);
   void drain_all();
   std::size_t size();
+  bool under_pressure();
+  // Closes the connection that has waited longest for a request head; false when none waits.
+  bool evict_oldest_idle();
 
  private:
+  std::shared_ptr<Session> oldest_idle_locked();
   std::mutex mu_;
   std::map<const Session*, std::weak_ptr<Session>> open_;
 };
+
+// The request target for the access log: the value of every query parameter whose decoded key
+// is "token" in any case (so `%74oken=T` too), or whose key does not decode, replaced by "-".
+std::string redact_query(std::string_view target);
 
 class Session : public std::enable_shared_from_this<Session> {
  public:
   Session(boost::asio::ip::tcp::socket&& socket, Service& service, boost::asio::thread_pool& work,
           Connections& connections);
   ~Session();
-  void run();
+  void run(bool reserve = false);
   void drain();  // any thread: finish the current request, then close
+  void evict();  // any thread: close if still waiting for a request head
+  // steady-clock microseconds since this connection began waiting for a request head; 0 while
+  // a request is in progress (any thread)
+  std::int64_t idle_since_us() const { return idle_since_us_.load(std::memory_order_relaxed); }
 
  private:
   void do_read();
@@ -76,6 +102,8 @@ class Session : public std::enable_shared_from_this<Session> {
   std::string method_, target_;  // of the current request, for the access log
   std::chrono::steady_clock::time_point started_;
   bool idle_ = false;         // waiting for the next request
+  bool reserve_ = false;      // admitted to a reserve place (health checks and upgrades only)
+  std::atomic<std::int64_t> idle_since_us_{0};
   bool draining_ = false;     // close after the current request
   bool handed_over_ = false;  // the socket became a WebSocket
 };

@@ -1,6 +1,8 @@
 #include "server/scores/compiled.hpp"
 
 #include <cmath>
+#include <cstring>
+#include <unordered_set>
 
 #include <nlohmann/json.hpp>
 
@@ -18,6 +20,26 @@ rules::Solver make_solver(const score::Score& s) {
                        rules::settings_for(s));
 }
 }  // namespace
+
+// Motion keeps data per key and per distinct pair of consecutive key poses (transitions between
+// the same two poses share their arcs): both are counted, pairs by the poses' rotations.
+std::size_t estimated_motion_bytes(const motion::Motion& m) {
+  std::size_t keys = 0;
+  std::unordered_set<std::string> pairs;
+  for (std::size_t d = 0; d < m.dancer_count(); ++d) {
+    const auto& track = m.dancer(d);
+    keys += track.keys.size();
+    for (std::size_t k = 0; k + 1 < track.keys.size(); ++k) {
+      const auto& a = track.keys[k].pose.local;
+      const auto& b = track.keys[k + 1].pose.local;
+      std::string pair(sizeof a + sizeof b, '\0');
+      std::memcpy(pair.data(), a.data(), sizeof a);
+      std::memcpy(pair.data() + sizeof a, b.data(), sizeof b);
+      pairs.insert(std::move(pair));
+    }
+  }
+  return keys * kBytesPerKey + pairs.size() * kBytesPerPair;
+}
 
 CompileResult compile(std::string_view text, std::string_view file_name) {
   CompileResult out;
@@ -44,6 +66,18 @@ CompileResult compile(std::string_view text, std::string_view file_name) {
   std::uint32_t bar_count = 1;
   for (const auto& b : s.bars) bar_count = std::max(bar_count, b.number);
   for (const auto& f : s.frames) bar_count = std::max(bar_count, f.bar);
+  if (bar_count > kMaxBars) {
+    score::SourcePos at{};
+    for (const auto& f : s.frames)
+      if (f.bar == bar_count) at = f.pos;
+    score::Diagnostic d;
+    d.file = std::string(file_name);
+    d.pos = at;
+    d.message = "the score reaches bar " + std::to_string(bar_count) +
+                "; the service takes scores of at most " + std::to_string(kMaxBars) + " bars";
+    out.errors.push_back(std::move(d));
+    return out;
+  }
   const double bar_seconds = timing.counts_per_bar * timing.seconds_per_count();
   for (std::uint32_t b = 1; b <= bar_count; ++b)
     c->timeline.bars.push_back(proto::Bar{static_cast<int>(b), timing.time_of(b, 1.0), bar_seconds,
@@ -66,6 +100,8 @@ CompileResult compile(std::string_view text, std::string_view file_name) {
     pj.offset = {skel.offset[j].x, skel.offset[j].y, skel.offset[j].z};
     c->joints.push_back(std::move(pj));
   }
+  c->bytes = sizeof(Compiled) + text.size() + c->timeline.bars.size() * sizeof(proto::Bar) +
+             estimated_motion_bytes(c->motion);
   out.compiled = std::move(c);
   return out;
 }

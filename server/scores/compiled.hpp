@@ -30,6 +30,10 @@ struct Compiled {
   std::vector<proto::Joint> joints;  // the hello's skeleton
   std::size_t warnings = 0;          // the rules' corrections (not errors)
   std::string title;
+  // The memory this compiled revision holds, estimated from its parts (within a factor of two
+  // of the heap it takes: tests/server/scores/compiled_test.cpp); the service's cache is
+  // bounded by it.
+  std::size_t bytes = 0;
 
   // {"title", "dancers": [{"id", "name"}], "bars", "duration", "warnings"}: stored with each
   // revision and merged into the REST answers.
@@ -42,6 +46,14 @@ struct CompileResult {
   std::shared_ptr<const Compiled> compiled;       // set on success
   std::vector<engine::score::Diagnostic> errors;  // set on failure
 };
+
+// Heap bytes per key pose of one dancer (the solved pose, its motion key, transition and
+// segment) and per distinct pair of consecutive poses (its per-joint arcs and modulations),
+// measured (tests/server/scores/compiled_test.cpp); see Compiled::bytes.
+inline constexpr std::size_t kBytesPerKey = 900;
+inline constexpr std::size_t kBytesPerPair = 4600;
+// A score with more bars is refused: the service holds a timeline entry per bar.
+inline constexpr std::uint32_t kMaxBars = 10000;
 
 // `file_name` names the score in diagnostics and is its default title (without extension).
 CompileResult compile(std::string_view text, std::string_view file_name);

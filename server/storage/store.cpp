@@ -3,6 +3,8 @@
 #include <sqlite3.h>
 
 #include <chrono>
+#include <fstream>
+#include <iostream>
 
 namespace server::storage {
 
@@ -12,6 +14,8 @@ namespace {
   const int primary = rc & 0xff;
   const std::string msg = what + ": " + (db ? sqlite3_errmsg(db) : sqlite3_errstr(rc));
   if (primary == SQLITE_FULL) throw StoreError(StoreError::Kind::full, msg);
+  if (primary == SQLITE_CORRUPT || primary == SQLITE_NOTADB)
+    throw StoreError(StoreError::Kind::corrupt, msg);
   throw StoreError(StoreError::Kind::unavailable, msg);
 }
 
@@ -104,7 +108,68 @@ CREATE TABLE IF NOT EXISTS revisions (
 );
 )sql";
 
+std::uint32_t be32(const unsigned char* p) {
+  return (std::uint32_t{p[0]} << 24) | (std::uint32_t{p[1]} << 16) | (std::uint32_t{p[2]} << 8) |
+         std::uint32_t{p[3]};
+}
+
+// The WAL header (https://www.sqlite.org/fileformat2.html#walformat, 32 bytes): the magic
+// 0x377f0682/3, format version 3007000, and the checksum of its first 24 bytes. Empty when it is
+// sound (or the file is absent or empty), else what is wrong.
+std::string wal_header_problem(const std::string& wal_path) {
+  std::ifstream in(wal_path, std::ios::binary);
+  if (!in) return {};
+  unsigned char h[32] = {};
+  in.read(reinterpret_cast<char*>(h), sizeof h);
+  const auto got = in.gcount();
+  if (got == 0) return {};
+  if (got < 32) return "its header is cut short";
+  const std::uint32_t magic = be32(h);
+  if (magic != 0x377f0682u && magic != 0x377f0683u) return "its header has no WAL magic number";
+  if (be32(h + 4) != 3007000u) return "its header names an unknown format version";
+  // the checksum runs over 32-bit words, big-endian for magic ...683, little-endian for ...682
+  const bool big = magic & 1u;
+  std::uint32_t s0 = 0, s1 = 0;
+  for (int i = 0; i < 24; i += 8) {
+    auto word = [&](int at) {
+      const unsigned char* p = h + at;
+      return big ? be32(p)
+                 : (std::uint32_t{p[3]} << 24) | (std::uint32_t{p[2]} << 16) |
+                       (std::uint32_t{p[1]} << 8) | std::uint32_t{p[0]};
+    };
+    s0 += word(i) + s1;
+    s1 += word(i + 4) + s0;
+  }
+  if (s0 != be32(h + 24) || s1 != be32(h + 28)) return "its header checksum does not match";
+  return {};
+}
+
 }  // namespace
+
+template <class F>
+auto Store::guarded(F&& f) {
+  std::lock_guard lock(mu_);
+  if (corrupt_)
+    throw StoreError(StoreError::Kind::corrupt, path_ + " is corrupt; restart the service after "
+                                                "restoring it");
+  try {
+    return f();
+  } catch (const StoreError& e) {
+    if (e.kind() == StoreError::Kind::corrupt) {
+      if (!corrupt_.exchange(true))
+        std::cerr << "arabesque serve: the database " << path_ << " is corrupt: " << e.what()
+                  << "; every request that needs it answers 503" << std::endl;
+    }
+    throw;
+  }
+}
+
+void Store::after_write() {
+  if (!quota_) return;
+  // keep the WAL within the quota's share: copy it into the database and truncate it (a
+  // reader holding an old snapshot may make this partial; the next write retries)
+  sqlite3_wal_checkpoint_v2(db_, nullptr, SQLITE_CHECKPOINT_TRUNCATE, nullptr, nullptr);
+}
 
 std::unique_ptr<Store> Store::open(const std::filesystem::path& dir, StoreOptions o) {
   std::error_code ec;
@@ -113,6 +178,16 @@ std::unique_ptr<Store> Store::open(const std::filesystem::path& dir, StoreOption
     throw StoreError(StoreError::Kind::unavailable,
                      "cannot create " + dir.string() + ": " + ec.message());
   const std::string path = (dir / "arabesque.db").string();
+  const auto refuse = [&](const std::string& why) {
+    throw StoreError(StoreError::Kind::corrupt,
+                     path + " " + why + ". Nothing was changed; keep a copy of the folder, then "
+                     "restore the file from a backup (or move it away to start with an empty store)");
+  };
+  if (std::filesystem::exists(path, ec) && std::filesystem::file_size(path, ec) == 0 && !ec)
+    refuse("is empty (0 bytes) although it exists: it was truncated");
+  if (const std::string wal = wal_header_problem(path + "-wal"); !wal.empty())
+    refuse("has a damaged write-ahead log (" + path + "-wal: " + wal +
+           "); SQLite would drop the commits in it");
   sqlite3* db = nullptr;
   const int rc =
       sqlite3_open_v2(path.c_str(), &db,
@@ -122,8 +197,20 @@ std::unique_ptr<Store> Store::open(const std::filesystem::path& dir, StoreOption
     sqlite3_close(db);
     throw StoreError(StoreError::Kind::unavailable, msg);
   }
-  std::unique_ptr<Store> s(new Store(db));
+  std::unique_ptr<Store> s(new Store(db, path, o.max_bytes != 0));
   sqlite3_busy_timeout(db, 2000);
+  try {
+    Stmt check(db, "PRAGMA quick_check");
+    std::string verdict;
+    while (check.step()) {
+      if (!verdict.empty()) verdict += "; ";
+      if (verdict.size() < 300) verdict += check.text(0);
+    }
+    if (verdict != "ok") refuse("fails its integrity check (quick_check: " + verdict + ")");
+  } catch (const StoreError& e) {
+    if (e.kind() == StoreError::Kind::corrupt && std::string(e.what()).find(path) == 0) throw;
+    refuse(std::string("fails its integrity check (") + e.what() + ")");
+  }
   exec(db, "PRAGMA journal_mode=WAL");
   exec(db, "PRAGMA synchronous=FULL");
   exec(db, "PRAGMA foreign_keys=ON");
@@ -132,20 +219,22 @@ std::unique_ptr<Store> Store::open(const std::filesystem::path& dir, StoreOption
     Stmt ps(db, "PRAGMA page_size");
     ps.step();
     const std::int64_t page = ps.integer(0);
-    const std::string sql =
-        "PRAGMA max_page_count=" + std::to_string(std::max<std::uint64_t>(o.max_bytes / page, 8));
+    const auto pages = static_cast<std::uint64_t>(static_cast<double>(o.max_bytes) *
+                                                  kQuotaDatabaseShare / static_cast<double>(page));
+    const std::string sql = "PRAGMA max_page_count=" + std::to_string(std::max<std::uint64_t>(pages, 8));
     Stmt mp(db, sql.c_str());
     mp.step();
   }
   return s;
 }
 
-Store::Store(sqlite3* db) : db_(db) {}
+Store::Store(sqlite3* db, std::string path, bool quota)
+    : db_(db), path_(std::move(path)), quota_(quota) {}
 Store::~Store() { sqlite3_close(db_); }
 
 Revision Store::create(const std::string& id, const std::string& title, const std::string& summary,
                        const std::string& text) {
-  std::lock_guard lock(mu_);
+  return guarded([&] {
   Transaction t(db_);
   const std::int64_t now = now_us();
   Stmt(db_, "INSERT INTO scores(id, created_us, latest) VALUES(?1, ?2, 1)")
@@ -162,12 +251,14 @@ Revision Store::create(const std::string& id, const std::string& title, const st
       .bind(5, text)
       .step();
   t.commit();
+  after_write();
   return Revision{id, 1, 1, now, title, summary, text};
+  });
 }
 
 std::optional<Revision> Store::add_revision(const std::string& id, const std::string& title,
                                             const std::string& summary, const std::string& text) {
-  std::lock_guard lock(mu_);
+  return guarded([&]() -> std::optional<Revision> {
   Transaction t(db_);
   Stmt q(db_, "SELECT latest FROM scores WHERE id = ?1");
   q.bind(1, id);
@@ -189,11 +280,13 @@ std::optional<Revision> Store::add_revision(const std::string& id, const std::st
       .bind(6, text)
       .step();
   t.commit();
+  after_write();
   return Revision{id, rev, rev, now, title, summary, text};
+  });
 }
 
 std::optional<Revision> Store::get(const std::string& id, std::optional<int> revision) {
-  std::lock_guard lock(mu_);
+  return guarded([&]() -> std::optional<Revision> {
   Stmt q(db_,
          "SELECT r.revision, s.latest, r.created_us, r.title, r.summary, r.text "
          "FROM scores s JOIN revisions r ON r.score_id = s.id "
@@ -208,10 +301,11 @@ std::optional<Revision> Store::get(const std::string& id, std::optional<int> rev
                   q.text(3),
                   q.text(4),
                   q.text(5)};
+  });
 }
 
 std::vector<Revision> Store::list() {
-  std::lock_guard lock(mu_);
+  return guarded([&] {
   Stmt q(db_,
          "SELECT s.id, r.revision, r.created_us, r.title, r.summary "
          "FROM scores s JOIN revisions r ON r.score_id = s.id AND r.revision = s.latest "
@@ -227,22 +321,27 @@ std::vector<Revision> Store::list() {
     out.push_back(std::move(r));
   }
   return out;
+  });
 }
 
 bool Store::remove(const std::string& id) {
-  std::lock_guard lock(mu_);
+  return guarded([&] {
   Transaction t(db_);
   Stmt(db_, "DELETE FROM revisions WHERE score_id = ?1").bind(1, id).step();
   Stmt d(db_, "DELETE FROM scores WHERE id = ?1");
   d.bind(1, id).step();
   const bool existed = sqlite3_changes(db_) > 0;
   t.commit();
+  after_write();
   return existed;
+  });
 }
 
 bool Store::healthy() {
+  if (corrupt_) return false;
+  std::unique_lock lock(mu_, std::try_to_lock);
+  if (!lock.owns_lock()) return true;  // a call is in progress: the database answers
   try {
-    std::lock_guard lock(mu_);
     Stmt q(db_, "SELECT 1");
     return q.step();
   } catch (const StoreError&) {

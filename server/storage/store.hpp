@@ -7,10 +7,18 @@
 //  - Failures throw StoreError: `full` (the disk or the quota is full: HTTP 507) or
 //    `unavailable` (any other database failure: HTTP 503). Nothing is half-stored then.
 //  - Thread-safe: calls are serialized by an internal mutex (one connection).
+//  - open() refuses a database it cannot trust, with a message naming the file: one that fails
+//    `PRAGMA quick_check`, an existing 0-byte file, or a write-ahead log whose header is
+//    damaged (SQLite would silently drop the commits in it). A corruption found later makes
+//    every call fail with `corrupt` (HTTP 503) and healthy() false until the restart.
+//  - The quota (StoreOptions::max_bytes) covers the database file, its WAL and its
+//    shared-memory file: the database may hold kQuotaDatabaseShare of it, and the WAL is
+//    checkpointed and truncated after every write.
 //  - Revisions are numbered 1, 2, ... per score; old revisions stay readable until the score is
 //    deleted, which removes all of them.
 #pragma once
 
+#include <atomic>
 #include <cstdint>
 #include <filesystem>
 #include <memory>
@@ -26,7 +34,7 @@ namespace server::storage {
 
 class StoreError : public std::runtime_error {
  public:
-  enum class Kind { full, unavailable };
+  enum class Kind { full, unavailable, corrupt };
   StoreError(Kind k, const std::string& what) : std::runtime_error(what), kind_(k) {}
   Kind kind() const noexcept { return kind_; }
 
@@ -45,8 +53,10 @@ struct Revision {
 };
 
 struct StoreOptions {
-  std::uint64_t max_bytes = 0;  // quota of the database file; 0: none
+  std::uint64_t max_bytes = 0;  // quota of the database, its WAL and -shm files; 0: none
 };
+
+inline constexpr double kQuotaDatabaseShare = 0.45;
 
 class Store {
  public:
@@ -68,13 +78,22 @@ class Store {
   std::vector<Revision> list();
   // Removes the score and all its revisions; false when it did not exist.
   bool remove(const std::string& id);
-  // True when the database answers a trivial query.
+  // True when the database answers a trivial query and no corruption was seen. Never waits for
+  // a write in progress (a busy store is a healthy one).
   bool healthy();
+  // The database file's path.
+  const std::string& path() const { return path_; }
 
  private:
-  explicit Store(sqlite3* db);
+  Store(sqlite3* db, std::string path, bool quota);
+  template <class F>
+  auto guarded(F&& f);  // runs f under the mutex; records a corruption
+  void after_write();   // the WAL checkpoint of a store with a quota
   sqlite3* db_;
+  const std::string path_;
+  const bool quota_;
   std::mutex mu_;
+  std::atomic<bool> corrupt_{false};
 };
 
 }  // namespace server::storage

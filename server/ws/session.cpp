@@ -19,6 +19,18 @@ template <class Handler>
 auto recycled(Handler&& h) {
   return net::bind_allocator(net::recycling_allocator<void>(), std::forward<Handler>(h));
 }
+
+// The frame's flags (proto/README.md, offset 2, u16 little-endian).
+bool discontinuous(const rooms::Buffer& b) {
+  return b.size() >= 4 && ((b[2] | (b[3] << 8)) & proto::kFlagDiscontinuity) != 0;
+}
+
+// A copy of the shared frame with the discontinuity bit set, for one socket.
+std::shared_ptr<const rooms::Buffer> with_discontinuity(const rooms::Buffer& b) {
+  auto copy = std::make_shared<rooms::Buffer>(b);
+  if (copy->size() >= 4) (*copy)[2] = static_cast<std::uint8_t>((*copy)[2] | proto::kFlagDiscontinuity);
+  return copy;
+}
 }  // namespace
 
 Session::Session(net::ip::tcp::socket&& socket, Service& service, std::shared_ptr<rooms::Room> room,
@@ -131,9 +143,19 @@ void Session::close_from_room(std::uint16_t code, std::string reason) {
 
 void Session::enqueue(Item item) {
   if (closing_ || !accepted_) return;
+  // This socket's first frame, and a frame that replaces a waiting one that did not continue
+  // its predecessor, do not continue what this client last received either.
+  bool discontinuity = false;
+  if (item.frame && !sent_a_frame_) {
+    discontinuity = true;
+    sent_a_frame_ = true;
+  }
   // nothing waiting and nothing being written: write it now (the common case for a tablet
   // that keeps up; the send-queue gauge is not touched)
-  if (!in_flight_ && queue_.empty()) return start_write(std::move(item));
+  if (!in_flight_ && queue_.empty()) {
+    if (discontinuity && !discontinuous(*item.frame)) item.frame = with_discontinuity(*item.frame);
+    return start_write(std::move(item));
+  }
   if (in_flight_ && std::chrono::steady_clock::now() - write_started_ > kWriteStall) {
     service_.metrics.too_slow_closes++;
     return close_with(static_cast<std::uint16_t>(proto::ErrorCode::too_slow),
@@ -142,12 +164,14 @@ void Session::enqueue(Item item) {
   if (item.frame) {
     for (auto it = queue_.begin(); it != queue_.end(); ++it)
       if (it->frame) {
+        discontinuity = discontinuity || discontinuous(*it->frame);
         queued_bytes_ -= it->size();
         service_.metrics.queued_bytes -= static_cast<std::int64_t>(it->size());
         service_.metrics.frames_dropped++;
         queue_.erase(it);
         break;
       }
+    if (discontinuity && !discontinuous(*item.frame)) item.frame = with_discontinuity(*item.frame);
   } else {
     queued_text_ += item.size();
     if (queued_text_ > kMaxQueuedText) {

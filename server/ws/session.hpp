@@ -95,6 +95,7 @@ class Session : public rooms::Peer, public std::enable_shared_from_this<Session>
   std::int64_t unflushed_frames_ = 0;
   std::int64_t unflushed_bytes_ = 0;
   bool accepted_ = false;
+  bool sent_a_frame_ = false;  // a frame was queued or written to this socket
   bool closing_ = false;
   bool joined_ = false;
 

@@ -1,16 +1,11 @@
 // The capacity run (`make load`): every figure of the README's service table from one run on
 // this machine, the service and the Node peer side by side under the same load generator.
 //
-//   node tests/load/capacity.mjs [--build DIR] [--uring-build DIR] [--seconds S]
-//                                [--load-threads N] [--out FILE]
+//   node tests/load/capacity.mjs [--build DIR] [--seconds S] [--load-threads N] [--out FILE]
 //
 // --load-threads: the generator's threads (default 2, the machine's cores: with one thread the
 // generator itself tops out near one core, which caps every target below what the server could
 // do; with two it takes what the server leaves).
-//
-// --uring-build: a second build of the service with -DARABESQUE_IO_URING=ON (`make load` makes
-// it in build-uring); its `--threads 2`, 1 dancer/room capacity is measured in the same ladder,
-// so the event loops are compared side by side. Without it, that row is left out.
 //
 // 1. engine and wire: bench_stream (sample + encode per dancer-frame) and bench_proto (bytes
 //    per dancer-frame against JSON);
@@ -39,8 +34,6 @@ const seconds = opt('--seconds', '10');
 const loadThreads = opt('--load-threads', '2');
 const out = resolve(opt('--out', join(SOURCE_DIR, 'tests', 'artifacts', 'load', 'capacity.json')));
 const bin = join(build, 'server', 'arabesque');
-const uringBuild = opt('--uring-build', null);
-const uringBin = uringBuild ? join(resolve(uringBuild), 'server', 'arabesque') : null;
 const loadBin = join(build, 'tests', 'load', 'arabesque-load');
 const kPerRoom = 64;
 const kMaxViewers = 64 * kPerRoom; // the service's room cap times its per-room cap
@@ -117,14 +110,11 @@ const ensemble1 = await uploadScore(service1.url, ENSEMBLE_SCORE);
 const ensemble2 = await uploadScore(service2.url, ENSEMBLE_SCORE);
 const eventLoop = (svc) => /threads? on (\w+)\)/.exec(svc.log())?.[1] ?? 'unknown';
 results.event_loop = eventLoop(service1);
-const serviceUring = uringBin ? await startService(uringBin, ['--threads', '2']) : null;
 const peerOne = await startPeer(one);
 const peerEight = await startPeer(eight);
 const targets = [
   { name: 'service --threads 1, 1 dancer/room', proc: service1, extra: ['--score', 'ex-01-port-de-bras'] },
   { name: 'service --threads 2, 1 dancer/room', proc: service2, extra: ['--score', 'ex-01-port-de-bras'] },
-  ...(serviceUring ? [{ name: 'service (io_uring build) --threads 2, 1 dancer/room', proc: serviceUring,
-    extra: ['--score', 'ex-01-port-de-bras'] }] : []),
   { name: 'Node peer, 1 dancer/room', proc: peerOne, extra: ['--peer'] },
   { name: 'service --threads 1, 8 dancers/room', proc: service1, extra: ['--score', ensemble1] },
   { name: 'service --threads 2, 8 dancers/room', proc: service2, extra: ['--score', ensemble2] },
@@ -169,10 +159,6 @@ await peerOne.stop();
 await peerEight.stop();
 await service1.stop();
 await service2.stop();
-if (serviceUring) {
-  results.uring_build_event_loop = eventLoop(serviceUring);
-  await serviceUring.stop();
-}
 tmp.remove();
 
 const byName = (n) => targets.find((t) => t.name === n);
@@ -193,8 +179,7 @@ writeFileSync(out, JSON.stringify(results, null, 2));
 const heldRun = (t) => t.runs.filter((r) => r.held).sort((a, b) => b.viewers - a.viewers)[0]?.report;
 const f = (x, d = 2) => (typeof x === 'number' ? x.toFixed(d) : '—');
 const lines = [];
-lines.push(`machine: ${results.machine}; one run of tests/load/capacity.mjs, ${seconds} s windows, generator threads ${loadThreads}, ${results.started}; the service's event loop: ${results.event_loop}` +
-  (serviceUring ? ` (and the io_uring build: ${results.uring_build_event_loop})` : ''));
+lines.push(`machine: ${results.machine}; one run of tests/load/capacity.mjs, ${seconds} s windows, generator threads ${loadThreads}, ${results.started}; the service's event loop: ${results.event_loop}`);
 lines.push('');
 lines.push('| figure | value |');
 lines.push('|---|---|');

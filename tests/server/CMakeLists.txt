@@ -14,10 +14,10 @@ arabesque_test(server_router_test http/router_test.cpp LIBS server_routing nlohm
 arabesque_test(server_clock_test rooms/clock_test.cpp LIBS server_room_clock LABELS server)
 arabesque_test(server_config_test config_test.cpp LIBS server_service LABELS server)
 arabesque_test(server_io_pool_test io_pool_test.cpp LIBS server_service LABELS server)
-target_compile_definitions(server_io_pool_test PRIVATE
-  ARABESQUE_EXPECTED_BACKEND="$<IF:$<BOOL:${ARABESQUE_IO_URING}>,io_uring,epoll>")
+arabesque_test(server_compiled_test scores/compiled_test.cpp LIBS server_service LABELS server)
 arabesque_test(server_store_test storage/store_test.cpp LIBS server_service LABELS server)
 arabesque_test(server_api_test http/api_test.cpp LIBS server_test_support server_service LABELS server)
+arabesque_test(server_hardening_test http/hardening_test.cpp LIBS server_test_support server_service LABELS "server;long")
 arabesque_test(server_ws_test ws/session_test.cpp LIBS server_test_support server_service LABELS server)
 
 # The Node client (npm `ws`) and the OpenAPI check (@apidevtools/swagger-parser); needs

@@ -34,7 +34,7 @@ TEST(Config, Defaults) {
 
 TEST(Config, FlagsWinOverEnvironment) {
   const Config c = parse({"--port", "9000", "--tick-hz=30", "--origin", "http://a", "--origin",
-                          "http://b", "--token", "t"},
+                          "http://b", "--token", "t0123456789abcdef"},
                          {{"ARABESQUE_PORT", "7000"},
                           {"ARABESQUE_HOST", "127.0.0.2"},
                           {"ARABESQUE_ORIGIN", "http://c,http://d"}});
@@ -43,7 +43,7 @@ TEST(Config, FlagsWinOverEnvironment) {
   EXPECT_EQ(c.host, "127.0.0.2");
   EXPECT_EQ(c.tick_hz, 30.0);
   EXPECT_EQ(c.origins, (std::vector<std::string>{"http://a", "http://b"}));
-  EXPECT_EQ(c.token, "t");
+  EXPECT_EQ(c.token, "t0123456789abcdef");
   EXPECT_EQ(parse({}, {{"ARABESQUE_ORIGIN", "http://c,http://d"}}).origins.size(), 2u);
 }
 
@@ -61,11 +61,42 @@ TEST(Config, BadValuesAreUsageErrors) {
 
 TEST(Config, NonLoopbackNeedsATokenUnlessDisabled) {
   EXPECT_NE(parse({"--host", "0.0.0.0"}).error, "");
-  EXPECT_EQ(parse({"--host", "0.0.0.0", "--token", "x"}).error, "");
+  EXPECT_EQ(parse({"--host", "0.0.0.0", "--token", "x123456789abcdef"}).error, "");
   EXPECT_EQ(parse({"--host", "0.0.0.0", "--no-token"}).error, "");
   EXPECT_EQ(parse({"--host", "0.0.0.0"}, {{"ARABESQUE_NO_TOKEN", "1"}}).error, "");
   EXPECT_EQ(parse({"--host", "localhost"}).error, "");
   EXPECT_EQ(parse({"--host", "::1"}).error, "");
+  EXPECT_EQ(parse({"--host", "127.0.0.9"}).error, "");
+  EXPECT_EQ(parse({"--host", "[::1]"}).error, "");
+}
+
+// Loopback is decided by address: a DNS name that only starts with "127." is not one.
+TEST(Config, LoopbackIsAnAddressNotAPrefix) {
+  EXPECT_NE(parse({"--host", "127.evil.example"}).error, "");
+  EXPECT_NE(parse({"--host", "127.0.0.1.nip.io"}).error, "");
+  EXPECT_TRUE(is_loopback_host("127.1.2.3"));
+  EXPECT_TRUE(is_loopback_host("::ffff:127.0.0.1"));
+  EXPECT_FALSE(is_loopback_host("127.example"));
+  EXPECT_FALSE(is_loopback_host("0.0.0.0"));
+}
+
+// A token that guesses in a moment, and flags that contradict, are refused at start.
+TEST(Config, WeakTokensAndContradictoryFlagsAreRefused) {
+  EXPECT_NE(parse({"--token", " "}).error, "");
+  EXPECT_NE(parse({"--token", "a"}).error, "");
+  EXPECT_NE(parse({"--token", "0123456789abcde"}).error, "") << "15 bytes";
+  EXPECT_EQ(parse({"--token", "0123456789abcdef"}).error, "") << "16 bytes";
+  EXPECT_NE(parse({"--token", "                "}).error, "") << "blank";
+  EXPECT_NE(parse({"--token", "0123456789abcdef", "--no-token"}).error, "");
+  EXPECT_NE(parse({"--host", "0.0.0.0", "--no-token"}, {{"ARABESQUE_TOKEN", "0123456789abcdef"}})
+                .error,
+            "");
+}
+
+TEST(Config, AllowedHostsFromFlagsAndEnvironment) {
+  EXPECT_EQ(parse({"--allowed-host", "studio.example", "--allowed-host", "b.example"}).allowed_hosts,
+            (std::vector<std::string>{"studio.example", "b.example"}));
+  EXPECT_EQ(parse({}, {{"ARABESQUE_ALLOWED_HOSTS", "a.example,b.example"}}).allowed_hosts.size(), 2u);
 }
 
 }  // namespace

@@ -17,7 +17,7 @@ namespace {
 
 namespace net = boost::asio;
 
-// The kernel objects this process holds open, by kind ("anon_inode:[io_uring]", ...).
+// The kernel objects this process holds open, by kind ("anon_inode:[eventpoll]", ...).
 int open_files_of_kind(const std::string& kind) {
   int n = 0;
   for (const auto& fd : std::filesystem::directory_iterator("/proc/self/fd")) {
@@ -28,11 +28,10 @@ int open_files_of_kind(const std::string& kind) {
   return n;
 }
 
-// The build option (server/CMakeLists.txt, ARABESQUE_IO_URING) reaches the code, and each shard
-// really opens its own event loop of that kind when the pool is made.
-TEST(IoPool, EachShardOpensTheEventLoopTheBuildChose) {
-  EXPECT_STREQ(IoPool::backend(), ARABESQUE_EXPECTED_BACKEND);
-  const std::string kind = IoPool::kIoUring ? "[io_uring]" : "[eventpoll]";
+// Each shard really opens its own epoll instance when the pool is made.
+TEST(IoPool, EachShardOpensItsOwnEventLoop) {
+  EXPECT_STREQ(IoPool::backend(), "epoll");
+  const std::string kind = "[eventpoll]";
   const int before = open_files_of_kind(kind);
   {
     IoPool pool(3);

@@ -146,7 +146,7 @@ TEST_F(Api, EveryErrorIsProblemJson) {
   expect_problem(http(p, "GET", "/missing.js"), 404);
   // a raw target that tries to leave the viewer folder
   const std::string raw =
-      raw_exchange(p, "GET /../../etc/passwd HTTP/1.1\r\nHost: x\r\nConnection: close\r\n\r\n");
+      raw_exchange(p, "GET /../../etc/passwd HTTP/1.1\r\nHost: localhost\r\nConnection: close\r\n\r\n");
   EXPECT_EQ(raw.rfind("HTTP/1.1 404", 0), 0u) << raw;
   EXPECT_EQ(raw.find("root:"), std::string::npos);
   const std::string garbage = raw_exchange(p, "\x01\x02 nonsense\r\n\r\n");
@@ -269,7 +269,7 @@ TEST(ApiServer, SigtermDrainsAndExitsZero) {
 
 TEST(ApiServer, TheTokenGuardsWritesAndConducting) {
   TempDir data;
-  ServerProcess s(data.path(), {"--token", "s3cret"});
+  ServerProcess s(data.path(), {"--token", "s3cret-0123456789abcdef"});
   const auto denied = http(s.port(), "POST", "/api/scores", sample_score(), "text/plain");
   expect_problem(denied, 401);
   EXPECT_EQ(denied.header("www-authenticate").rfind("Bearer", 0), 0u);
@@ -277,12 +277,12 @@ TEST(ApiServer, TheTokenGuardsWritesAndConducting) {
                       {{"Authorization", "Bearer wrong"}}),
                  401);
   const auto ok = http(s.port(), "POST", "/api/scores", sample_score(), "text/plain",
-                       {{"Authorization", "Bearer s3cret"}});
+                       {{"Authorization", "Bearer s3cret-0123456789abcdef"}});
   ASSERT_EQ(ok.status, 201u);
   EXPECT_EQ(http(s.port(), "GET", "/api/scores").status, 200u) << "reads need no token";
   const std::string id = json::parse(ok.body).at("id");
   const auto room = http(s.port(), "POST", "/api/rooms", json{{"score_id", id}}.dump(),
-                         "application/json", {{"Authorization", "Bearer s3cret"}});
+                         "application/json", {{"Authorization", "Bearer s3cret-0123456789abcdef"}});
   ASSERT_EQ(room.status, 201u);
   const std::string rid = json::parse(room.body).at("id");
   WsClient viewer(s.port(), "/ws/rooms/" + rid);
@@ -290,9 +290,9 @@ TEST(ApiServer, TheTokenGuardsWritesAndConducting) {
   WsClient conductor(s.port(), "/ws/rooms/" + rid + "?role=conductor");
   EXPECT_FALSE(conductor.open());
   EXPECT_EQ(conductor.refused_status(), 401u);
-  WsClient with_token(s.port(), "/ws/rooms/" + rid + "?role=conductor&token=s3cret");
+  WsClient with_token(s.port(), "/ws/rooms/" + rid + "?role=conductor&token=s3cret-0123456789abcdef");
   EXPECT_TRUE(with_token.open());
-  EXPECT_EQ(s.log().find("s3cret"), std::string::npos) << "the token is not logged";
+  EXPECT_EQ(s.log().find("s3cret-0123456789abcdef"), std::string::npos) << "the token is not logged";
 }
 
 TEST(ApiServer, TheOriginAllowlist) {

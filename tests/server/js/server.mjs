@@ -26,9 +26,8 @@ frame B at 2
 // Starts the real `arabesque serve` on an ephemeral loopback port with a fresh data folder; the
 // one starter of the Node tests (tests/server, tests/viewer, tests/load). `extra` flags follow
 // the defaults. Options: `bin` (default $ARABESQUE_BIN), `bundled` and `web` folders (default:
-// empty ones). $ARABESQUE_SERVER_BIN, when set, replaces `bin` (make test-uring runs the tests
-// against another build), and $ARABESQUE_EXPECT_LOOP names the event loop its start-up line must
-// show. Resolves to {pid, port, base, log(), stop()}; stop() sends SIGTERM and resolves
+// empty ones). $ARABESQUE_SERVER_BIN, when set, replaces `bin` (the sanitizer builds of make test
+// run the tests against their own program). Resolves to {pid, port, base, log(), stop()}; stop() sends SIGTERM and resolves
 // to the exit code. A server still running when this process exits is killed.
 const running = new Set();
 process.on('exit', () => {
@@ -52,13 +51,7 @@ export async function startServer(extra = [], { bin = process.env.ARABESQUE_BIN,
       const m = /listening on http:\/\/127\.0\.0\.1:(\d+)(.*)\n/.exec(log);
       if (m) {
         clearTimeout(timer);
-        const loop = process.env.ARABESQUE_EXPECT_LOOP;
-        if (loop && !m[2].includes(` on ${loop})`)) {
-          child.kill('SIGKILL');
-          reject(new Error(`the server runs another event loop than ${loop}: ${m[0]}`));
-        } else {
-          resolve(Number(m[1]));
-        }
+        resolve(Number(m[1]));
       }
     });
     child.on('exit', (code) => {

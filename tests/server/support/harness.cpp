@@ -2,6 +2,10 @@
 
 #include <fcntl.h>
 #include <signal.h>
+#include <arpa/inet.h>
+#include <netinet/in.h>
+#include <sys/resource.h>
+#include <sys/socket.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -39,11 +43,11 @@ TempDir::~TempDir() {
 }
 
 ServerProcess::ServerProcess(const std::string& data_dir, std::vector<std::string> extra,
-                             std::string bundled) {
+                             std::string bundled, int max_open_files) {
   log_path_ =
       empty_.path() + "/../" + std::filesystem::path(empty_.path()).filename().string() + ".log";
-  // ARABESQUE_SERVER_BIN runs the black-box tests against another build of the program (make
-  // test-uring); ARABESQUE_EXPECT_LOOP then names the event loop its start-up line must show.
+  // ARABESQUE_SERVER_BIN runs the black-box tests against another build of the program (the
+  // sanitizer builds of make test).
   const char* override_bin = std::getenv("ARABESQUE_SERVER_BIN");
   const std::string bin = override_bin && *override_bin ? override_bin : ARABESQUE_BIN;
   std::vector<std::string> args = {
@@ -64,6 +68,10 @@ ServerProcess::ServerProcess(const std::string& data_dir, std::vector<std::strin
       dup2(devnull, 0);
       dup2(devnull, 1);
     }
+    if (max_open_files > 0) {
+      const rlimit l{static_cast<rlim_t>(max_open_files), static_cast<rlim_t>(max_open_files)};
+      setrlimit(RLIMIT_NOFILE, &l);
+    }
     std::vector<char*> argv;
     for (auto& a : args) argv.push_back(a.data());
     argv.push_back(nullptr);
@@ -76,13 +84,6 @@ ServerProcess::ServerProcess(const std::string& data_dir, std::vector<std::strin
     const auto at = l.find("listening on http://127.0.0.1:");
     const auto end = at == std::string::npos ? at : l.find('\n', at);
     if (end != std::string::npos) {
-      const char* loop = std::getenv("ARABESQUE_EXPECT_LOOP");
-      const std::string line = l.substr(at, end - at);
-      if (loop && *loop && line.find(std::string(" on ") + loop + ")") == std::string::npos) {
-        stop(SIGKILL);  // the destructor does not run when the constructor throws
-        throw std::runtime_error("the server runs another event loop than " + std::string(loop) +
-                                 ": " + line);
-      }
       port_ = static_cast<unsigned short>(std::stoi(l.substr(at + 30)));
       return;
     }
@@ -135,6 +136,38 @@ long ServerProcess::rss_kib() const {
   while (std::getline(in, line))
     if (line.rfind("VmRSS:", 0) == 0) return std::stol(line.substr(6));
   return -1;
+}
+
+double ServerProcess::cpu_seconds() const {
+  std::ifstream in("/proc/" + std::to_string(pid_) + "/stat");
+  std::string stat((std::istreambuf_iterator<char>(in)), {});
+  const auto close = stat.rfind(')');
+  if (close == std::string::npos) return -1;
+  std::stringstream rest(stat.substr(close + 2));
+  std::string field;
+  double utime = 0, stime = 0;
+  for (int i = 3; rest >> field; ++i) {  // fields 14 and 15: utime, stime in clock ticks
+    if (i == 14) utime = std::stod(field);
+    if (i == 15) {
+      stime = std::stod(field);
+      break;
+    }
+  }
+  return (utime + stime) / static_cast<double>(sysconf(_SC_CLK_TCK));
+}
+
+int idle_connection(unsigned short port) {
+  const int fd = ::socket(AF_INET, SOCK_STREAM, 0);
+  if (fd < 0) return -1;
+  sockaddr_in a{};
+  a.sin_family = AF_INET;
+  a.sin_port = htons(port);
+  a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  if (::connect(fd, reinterpret_cast<sockaddr*>(&a), sizeof a) != 0) {
+    ::close(fd);
+    return -1;
+  }
+  return fd;
 }
 
 std::string HttpResult::header(const std::string& lower_name) const {

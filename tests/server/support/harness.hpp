@@ -36,9 +36,11 @@ class ServerProcess {
  public:
   // Starts `arabesque serve --host 127.0.0.1 --port 0 --data DATA --bundled BUNDLED` plus
   // `extra`; waits (up to 20 s) for the "listening on" line. An empty `bundled` gives an empty
-  // folder. The process is killed (SIGKILL) by the destructor if still running.
+  // folder. `max_open_files` > 0 sets the child's RLIMIT_NOFILE (soft and hard). Throws
+  // std::runtime_error with the server's log when it exits at start-up. The process is killed
+  // (SIGKILL) by the destructor if still running.
   ServerProcess(const std::string& data_dir, std::vector<std::string> extra = {},
-                std::string bundled = {});
+                std::string bundled = {}, int max_open_files = 0);
   ~ServerProcess();
   ServerProcess(const ServerProcess&) = delete;
   ServerProcess& operator=(const ServerProcess&) = delete;
@@ -50,6 +52,7 @@ class ServerProcess {
   int stop(int sig, std::chrono::milliseconds wait = std::chrono::milliseconds(10000));
   std::string log() const;  // everything the server wrote on stderr so far
   long rss_kib() const;     // resident memory of the server, KiB (from /proc)
+  double cpu_seconds() const;  // user + system CPU time of the server so far (from /proc)
 
  private:
   pid_t pid_ = -1;
@@ -74,6 +77,10 @@ HttpResult http(unsigned short port, const std::string& method, const std::strin
 // Sends raw bytes and returns everything read until the server closes or `timeout`.
 std::string raw_exchange(unsigned short port, const std::string& bytes,
                          std::chrono::milliseconds timeout = std::chrono::milliseconds(5000));
+
+// A plain TCP connection to the server that sends nothing (an idle client); -1 on failure.
+// Close it with ::close.
+int idle_connection(unsigned short port);
 
 // A blocking WebSocket client with timeouts.
 class WsClient {

@@ -276,11 +276,17 @@ TEST(WsShards, EveryRoomOnEveryShardStreamsOneFramePerTickToAllItsSockets) {
           EXPECT_EQ(f.header().frame_index, *prev + 1);
         }
         prev = f.header().frame_index;
+        // a socket's first frame carries the discontinuity bit for that socket alone
+        std::string bytes = m->data;
+        if (i == 0) {
+          EXPECT_TRUE(f.header().flags & proto::kFlagDiscontinuity);
+          bytes[2] = static_cast<char>(bytes[2] & ~proto::kFlagDiscontinuity);
+        }
         if (c == 0) {
-          seen[f.header().frame_index] = m->data;
+          seen[f.header().frame_index] = bytes;
           sends.push_back(f.header().send_time_us);
         } else if (auto it = seen.find(f.header().frame_index); it != seen.end()) {
-          EXPECT_EQ(it->second, m->data) << "frame " << f.header().frame_index;
+          EXPECT_EQ(it->second, bytes) << "frame " << f.header().frame_index;
         }
       }
     }
