@@ -355,29 +355,31 @@ std::string error_json(const Error& e, const ClientId& reply_to) {
 std::string control_json(const Control& c) {
   json j = {{"type", control_type(c.body)}};
   if (!std::holds_alternative<std::monostate>(c.id)) j["id"] = id_json(c.id);
-  if (const auto* s = std::get_if<Seek>(&c.body)) {
-    if (s->time) {
-      j["time"] = *s->time;
-    } else {
-      j["bar"] = s->bar;
-      j["count"] = s->count;
-    }
-  } else if (const auto* t = std::get_if<Tempo>(&c.body)) {
-    j["factor"] = t->factor;
-  } else if (const auto* l = std::get_if<Loop>(&c.body)) {
-    if (l->range) {
-      j["from_bar"] = l->range->from_bar;
-      j["to_bar"] = l->range->to_bar;
-    } else {
-      j["off"] = true;
-    }
-  } else if (const auto* e = std::get_if<Effort>(&c.body)) {
-    j["weight"] = optional_number(e->effort.weight);
-    j["time"] = optional_number(e->effort.time);
-    j["space"] = optional_number(e->effort.space);
-  } else if (const auto* ch = std::get_if<Choose>(&c.body)) {
-    j["ids"] = ch->ids;
-  }
+  std::visit(Exhaustive{[](const Play&) {}, [](const Pause&) {},
+                        [&](const Seek& s) {
+                          if (s.time) {
+                            j["time"] = *s.time;
+                          } else {
+                            j["bar"] = s.bar;
+                            j["count"] = s.count;
+                          }
+                        },
+                        [&](const Tempo& t) { j["factor"] = t.factor; },
+                        [&](const Loop& l) {
+                          if (l.range) {
+                            j["from_bar"] = l.range->from_bar;
+                            j["to_bar"] = l.range->to_bar;
+                          } else {
+                            j["off"] = true;
+                          }
+                        },
+                        [&](const Effort& e) {
+                          j["weight"] = optional_number(e.effort.weight);
+                          j["time"] = optional_number(e.effort.time);
+                          j["space"] = optional_number(e.effort.space);
+                        },
+                        [&](const Choose& ch) { j["ids"] = ch.ids; }},
+             c.body);
   return dump(j);
 }
 
@@ -398,36 +400,44 @@ ParseResult parse_control(std::string_view text) noexcept {
 std::optional<Error> check_control(const Control& c, std::span<const Bar> bars, double duration,
                                    std::span<const Dancer> dancers) {
   const auto bar_count = static_cast<std::int64_t>(bars.size());
-  if (const auto* s = std::get_if<Seek>(&c.body)) {
-    if (s->time) {
-      if (*s->time > duration) {
-        return Error{ErrorCode::out_of_range,
-                     "\"time\" is after the end of the score (" + json(duration).dump() + " s)"};
-      }
-    } else {
-      if (s->bar > bar_count) {
-        return Error{ErrorCode::out_of_range,
-                     "\"bar\" is past the last bar (" + std::to_string(bar_count) + ")"};
-      }
-      const Bar& b = bars[static_cast<std::size_t>(s->bar - 1)];
-      if (s->count >= b.counts + 1) {
-        return Error{ErrorCode::out_of_range, "bar " + std::to_string(b.number) + " has " +
-                                                  std::to_string(b.counts) + " counts"};
-      }
-    }
-  } else if (const auto* l = std::get_if<Loop>(&c.body)) {
-    if (l->range && l->range->to_bar > bar_count) {
-      return Error{ErrorCode::out_of_range,
-                   "\"to_bar\" is past the last bar (" + std::to_string(bar_count) + ")"};
-    }
-  } else if (const auto* ch = std::get_if<Choose>(&c.body)) {
-    for (const std::string& id : ch->ids) {
-      bool known = false;
-      for (const Dancer& d : dancers) known = known || d.id == id;
-      if (!known) return Error{ErrorCode::unknown_dancer, "no dancer " + field_name(id)};
-    }
-  }
-  return std::nullopt;
+  using Result = std::optional<Error>;
+  return std::visit(
+      Exhaustive{
+          [](const Play&) -> Result { return std::nullopt; },
+          [](const Pause&) -> Result { return std::nullopt; },
+          [&](const Seek& s) -> Result {
+            if (s.time) {
+              if (*s.time > duration)
+                return Error{ErrorCode::out_of_range, "\"time\" is after the end of the score (" +
+                                                          json(duration).dump() + " s)"};
+              return std::nullopt;
+            }
+            if (s.bar > bar_count)
+              return Error{ErrorCode::out_of_range,
+                           "\"bar\" is past the last bar (" + std::to_string(bar_count) + ")"};
+            const Bar& b = bars[static_cast<std::size_t>(s.bar - 1)];
+            if (s.count >= b.counts + 1)
+              return Error{ErrorCode::out_of_range, "bar " + std::to_string(b.number) + " has " +
+                                                        std::to_string(b.counts) + " counts"};
+            return std::nullopt;
+          },
+          [](const Tempo&) -> Result { return std::nullopt; },
+          [&](const Loop& l) -> Result {
+            if (l.range && l.range->to_bar > bar_count)
+              return Error{ErrorCode::out_of_range,
+                           "\"to_bar\" is past the last bar (" + std::to_string(bar_count) + ")"};
+            return std::nullopt;
+          },
+          [](const Effort&) -> Result { return std::nullopt; },
+          [&](const Choose& ch) -> Result {
+            for (const std::string& id : ch.ids) {
+              bool known = false;
+              for (const Dancer& d : dancers) known = known || d.id == id;
+              if (!known) return Error{ErrorCode::unknown_dancer, "no dancer " + field_name(id)};
+            }
+            return std::nullopt;
+          }},
+      c.body);
 }
 
 }  // namespace proto

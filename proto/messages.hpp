@@ -163,6 +163,16 @@ struct Choose {
 
 using ControlBody = std::variant<Play, Pause, Seek, Tempo, Loop, Effort, Choose>;
 
+// A visitor made of one lambda per message: std::visit(Exhaustive{[](const Play&) {...}, ...},
+// body). Used wherever a control message is handled, so that a message added to ControlBody
+// fails to build at every place that does not handle it.
+template <class... F>
+struct Exhaustive : F... {
+  using F::operator()...;
+};
+template <class... F>
+Exhaustive(F...) -> Exhaustive<F...>;
+
 struct Control {
   ClientId id;
   ControlBody body;

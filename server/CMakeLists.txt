@@ -35,7 +35,7 @@ configure_file(${CMAKE_CURRENT_BINARY_DIR}/openapi_json.cpp.in
 add_library(server_service STATIC
   config.cpp io_pool.cpp metrics.cpp service.cpp server.cpp
   storage/store.cpp scores/compiled.cpp rooms/room.cpp rooms/registry.cpp
-  http/api.cpp http/session.cpp http/sha256.cpp ws/session.cpp
+  http/api.cpp http/listener.cpp http/session.cpp http/sha256.cpp ws/session.cpp
   ${CMAKE_CURRENT_BINARY_DIR}/openapi_json.cpp)
 target_include_directories(server_service PUBLIC ${PROJECT_SOURCE_DIR})
 target_compile_definitions(server_service PRIVATE ARABESQUE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

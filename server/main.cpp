@@ -1,4 +1,4 @@
-// arabesque: one program for the command line and the rehearsal service (interfaces.md).
+// arabesque: one program for the command line and the rehearsal service (server/README.md).
 #include <cstring>
 #include <iostream>
 

@@ -19,6 +19,7 @@
 #include <vector>
 
 #include "server/config.hpp"
+#include "server/http/listener.hpp"
 #include "server/http/session.hpp"
 #include "server/io_pool.hpp"
 #include "server/rooms/registry.hpp"
@@ -34,97 +35,6 @@ namespace {
 
 constexpr std::chrono::seconds kDrainTimeout{5};
 constexpr int kWorkerThreads = 2;
-
-class Listener : public std::enable_shared_from_this<Listener> {
- public:
-  // The acceptor runs on shard 0; each accepted socket is bound to the next shard.
-  Listener(IoPool& pool, Service& s, net::thread_pool& work, http::Connections& c)
-      : pool_(pool),
-        acceptor_(pool.context(0)),
-        backoff_(pool.context(0)),
-        service_(s),
-        work_(work),
-        connections_(c) {}
-
-  // Throws boost::system::system_error when the address cannot be bound.
-  tcp::endpoint open(const std::string& host, std::uint16_t port) {
-    tcp::resolver resolver(pool_.context(0));
-    const auto results = resolver.resolve(host, std::to_string(port),
-                                          tcp::resolver::passive | tcp::resolver::numeric_service);
-    boost::system::error_code ec;
-    for (const auto& r : results) {
-      acceptor_.open(r.endpoint().protocol(), ec);
-      if (ec) continue;
-      acceptor_.set_option(net::socket_base::reuse_address(true));
-      acceptor_.bind(r.endpoint(), ec);
-      if (!ec) acceptor_.listen(net::socket_base::max_listen_connections, ec);
-      if (!ec) return acceptor_.local_endpoint();
-      acceptor_.close();
-    }
-    throw boost::system::system_error(ec ? ec : net::error::host_not_found, "bind " + host);
-  }
-
-  void accept() {
-    acceptor_.async_accept(
-        pool_.next(),
-        [self = shared_from_this()](boost::system::error_code ec, tcp::socket socket) {
-          if (ec == net::error::operation_aborted || !self->acceptor_.is_open()) return;
-          if (ec == net::error::no_descriptors || ec.value() == ENFILE ||
-              ec == net::error::no_buffer_space || ec == net::error::no_memory)
-            return self->back_off(ec);
-          if (!ec) {
-            auto session = std::make_shared<http::Session>(std::move(socket), self->service_,
-                                                           self->work_, self->connections_);
-            const auto admit = self->connections_.add(session);
-            if (admit != http::Connections::Admit::refused)
-              session->run(admit == http::Connections::Admit::reserve);
-          }
-          self->accept();
-        });
-  }
-
-  // Out of file descriptors (or kernel memory): free one by closing the longest-idle
-  // connection, log it (at most once per kBackoffLogEvery), and accept again after kBackoff,
-  // instead of spinning on a listen queue that cannot be served.
-  void back_off(const boost::system::error_code& ec) {
-    ++backoffs_;
-    const auto now = std::chrono::steady_clock::now();
-    if (now - last_log_ >= kBackoffLogEvery) {
-      std::cerr << "arabesque serve: cannot accept connections: " << ec.message() << " ("
-                << backoffs_ << " time(s) since the last report; " << connections_.size()
-                << " HTTP connections, " << service_.metrics.sockets.load()
-                << " WebSockets open). Raise the open-files limit (ulimit -n, LimitNOFILE)"
-                << std::endl;
-      last_log_ = now;
-      backoffs_ = 0;
-    }
-    connections_.evict_oldest_idle();
-    backoff_.expires_after(kBackoff);
-    backoff_.async_wait([self = shared_from_this()](const boost::system::error_code& tec) {
-      if (!tec && self->acceptor_.is_open()) self->accept();
-    });
-  }
-
-  void stop() {
-    net::post(acceptor_.get_executor(), [self = shared_from_this()] {
-      boost::system::error_code ignored;
-      self->acceptor_.close(ignored);
-      self->backoff_.cancel();
-    });
-  }
-
- private:
-  static constexpr std::chrono::milliseconds kBackoff{100};
-  static constexpr std::chrono::seconds kBackoffLogEvery{10};
-  IoPool& pool_;
-  tcp::acceptor acceptor_;
-  net::steady_timer backoff_;
-  std::chrono::steady_clock::time_point last_log_{};
-  long backoffs_ = 0;
-  Service& service_;
-  net::thread_pool& work_;
-  http::Connections& connections_;
-};
 
 // The open files the service's limits can use: every HTTP connection and reserve place, every
 // room socket, and a margin for the database, the event loops and the viewer's files.
@@ -196,7 +106,7 @@ int serve(int argc, char** argv, int first) {
   // either of them.
   http::Connections connections;
   net::thread_pool work(kWorkerThreads);
-  auto listener = std::make_shared<Listener>(pool, service, work, connections);
+  auto listener = std::make_shared<http::Listener>(pool, service, work, connections);
   tcp::endpoint ep;
   try {
     ep = listener->open(config.host, config.port);

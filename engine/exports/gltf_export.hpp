@@ -1,7 +1,7 @@
 // The animated dancers as glTF 2.0 binary (GLB): the generated avatar (avatar.hpp) plus one
 // animation per dancer, for `arabesque export --format glb` and `GET /api/scores/{id}/export.glb`.
 //
-// Axes and units are glTF's own, which are the project's (interfaces.md): +Y up, metres, the
+// Axes and units are glTF's own, which are the project's (engine/skeleton/README.md): +Y up, metres, the
 // dancer faces +Z; no axis conversion is applied.
 //
 // Layout (a contract for viewers and tests; see also avatar.hpp):

@@ -1,5 +1,5 @@
 // The pose JSON of `arabesque pose` and `GET /api/scores/{id}/poses`: format arabesque.pose/1
-// (interfaces.md). Positions are world metres, rotations joint-local relative to the bind pose,
+// (engine/exports/README.md). Positions are world metres, rotations joint-local relative to the bind pose,
 // written [x, y, z, w]; numbers are rounded to 6 decimals (0.001 mm, 1e-6 of a quaternion).
 #pragma once
 

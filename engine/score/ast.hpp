@@ -165,7 +165,7 @@ struct FacingSign {
 };
 
 // `location 1.5 -2`: stage position in metres (x to the audience's left is +X, z towards the
-// audience is +Z; the same axes as interfaces.md).
+// audience is +Z; the same axes as engine/skeleton/README.md).
 struct LocationSign {
   double x = 0.0;
   double z = 0.0;

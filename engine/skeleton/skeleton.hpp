@@ -1,6 +1,6 @@
 // The dancer's skeleton under the VRM 1.0 humanoid bone names, and the measures the rules need.
 //
-// Conventions (interfaces.md): right-handed, metres, +Y up, floor at y = 0, the dancer faces +Z,
+// Conventions (engine/skeleton/README.md): right-handed, metres, +Y up, floor at y = 0, the dancer faces +Z,
 // so the dancer's left is +X. The skeleton is *normalized*: in the bind pose every joint's local
 // rotation is the identity and `offset` is expressed in axes parallel to the world's. The bind
 // pose is a T-pose (arms along ±X, palms down, legs straight down, feet along +Z) for the default
@@ -138,7 +138,7 @@ struct LimbMeasures {
   float upper = 0.0f;      // shoulder→elbow or hip→knee, metres
   float lower = 0.0f;      // elbow→wrist or knee→ankle
   float reach() const { return upper + lower; }
-  float lateral_reach = 0.0f;  // |origin.x| + reach: what width 1 means (score-format.md)
+  float lateral_reach = 0.0f;  // |origin.x| + reach: what width 1 means (bmn-text.md §9)
 };
 
 struct FootMeasures {

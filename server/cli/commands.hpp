@@ -1,4 +1,4 @@
-// The sub-commands of `arabesque` (interfaces.md). Each returns the process exit code:
+// The sub-commands of `arabesque` (server/README.md). Each returns the process exit code:
 // 0 success, 1 errors in the input, 2 usage. stdout carries only the output.
 #pragma once
 

@@ -320,8 +320,7 @@ Response problem(unsigned status, std::string_view title, std::string_view detai
 
 std::size_t body_limit(std::string_view method, std::string_view target) {
   const Match m = match(method, target);
-  return (m.route == Route::scores_create || m.route == Route::score_put) ? kMaxScoreBody
-                                                                          : kMaxOtherBody;
+  return m.spec && m.spec->score_body ? kMaxScoreBody : kMaxOtherBody;
 }
 
 std::optional<Response> check_access(const Service& s, const Request& req, bool write,
@@ -453,8 +452,8 @@ void add_security_headers(Response& res) {
 }
 
 bool answered_inline(std::string_view method, std::string_view target) {
-  const Route r = match(method, target).route;
-  return r == Route::livez || r == Route::readyz || r == Route::metrics;
+  const Match m = match(method, target);
+  return m.spec && m.spec->answered_inline;
 }
 
 Response handle(Service& s, const Request& req) {

@@ -1,4 +1,4 @@
-// The REST surface of the service (interfaces.md, server/http/openapi.json): one request in,
+// The REST surface of the service (server/README.md, server/http/openapi.json): one request in,
 // one response out. Synchronous and blocking (SQLite, compiling scores): the HTTP session runs
 // it on the worker pool, never on an I/O thread.
 //

@@ -26,20 +26,6 @@ std::vector<std::string_view> split_path(std::string_view path) {
   return out;
 }
 
-// Methods allowed on each path shape.
-Match method_match(std::string_view method, std::string_view allow,
-                   std::initializer_list<std::pair<std::string_view, Route>> options) {
-  Match m;
-  for (const auto& [meth, route] : options)
-    if (method == meth) {
-      m.route = route;
-      return m;
-    }
-  m.route = Route::method_not_allowed;
-  m.allow = std::string(allow);
-  return m;
-}
-
 bool parse_query(std::string_view q, Query& out, std::string& error) {
   if (q.empty()) return true;
   std::size_t i = 0;
@@ -69,6 +55,41 @@ bool parse_query(std::string_view q, Query& out, std::string& error) {
     i = j + 1;
   }
   return true;
+}
+
+// `path` is a table template ("/api/scores/{id}"); `seg` the request's decoded segments. The
+// {id} segment, when there is one, goes to `id`.
+bool path_matches(std::string_view path, const std::vector<std::string_view>& seg,
+                  std::string_view& id) {
+  std::size_t i = 0;
+  std::size_t at = 1;  // after the leading '/'
+  while (at <= path.size()) {
+    const std::size_t slash = path.find('/', at);
+    const std::string_view part =
+        path.substr(at, (slash == std::string_view::npos ? path.size() : slash) - at);
+    if (i >= seg.size()) return false;
+    if (part == "{id}") {
+      if (!valid_id(seg[i])) return false;
+      id = seg[i];
+    } else if (part != seg[i]) {
+      return false;
+    }
+    ++i;
+    if (slash == std::string_view::npos) break;
+    at = slash + 1;
+  }
+  return i == seg.size();
+}
+
+// Whether `key` is one of the comma-separated `keys`.
+bool key_listed(std::string_view keys, std::string_view key) {
+  while (!keys.empty()) {
+    const std::size_t comma = keys.find(',');
+    if (keys.substr(0, comma) == key) return true;
+    if (comma == std::string_view::npos) break;
+    keys.remove_prefix(comma + 1);
+  }
+  return false;
 }
 
 Match bad(std::string why) {
@@ -141,58 +162,37 @@ Match match(std::string_view method, std::string_view target) {
     r.query = std::move(query);
     return r;
   };
-  auto with_id = [&](Match r, std::string_view id) {
-    if (r.route != Route::method_not_allowed) r.id = std::string(id);
+
+  // the table: every row whose path matches, then the one with this method
+  std::string allow;
+  std::string_view id;
+  for (const auto& spec : routes()) {
+    id = {};
+    if (!path_matches(spec.path, seg, id)) continue;
+    if (spec.method != method) {
+      if (allow.find(spec.method) == std::string::npos) {
+        if (!allow.empty()) allow += ", ";
+        allow += spec.method;
+      }
+      continue;
+    }
+    Match r;
+    r.route = spec.route;
+    r.spec = &spec;
+    r.id = std::string(id);
+    for (const auto& [k, v] : query.params)
+      if (!key_listed(spec.query, k))
+        return bad("unknown query parameter \"" + k.substr(0, 64) + "\"" +
+                   (spec.query.empty() ? std::string(" (this route takes none)")
+                                       : " (this route takes " + std::string(spec.query) + ")"));
     return finish(std::move(r));
-  };
-
-  if (seg.size() == 1 && seg[0] == "livez")
-    return finish(method_match(method, "GET", {{"GET", Route::livez}}));
-  if (seg.size() == 1 && seg[0] == "readyz")
-    return finish(method_match(method, "GET", {{"GET", Route::readyz}}));
-  if (seg.size() == 1 && seg[0] == "metrics")
-    return finish(method_match(method, "GET", {{"GET", Route::metrics}}));
-
-  if (!seg.empty() && seg[0] == "api") {
-    if (seg.size() == 2 && seg[1] == "openapi.json")
-      return finish(method_match(method, "GET", {{"GET", Route::openapi}}));
-    if (seg.size() == 2 && seg[1] == "avatar.glb")
-      return finish(method_match(method, "GET", {{"GET", Route::avatar}}));
-    if (seg.size() >= 2 && seg[1] == "scores") {
-      if (seg.size() == 2)
-        return finish(method_match(method, "GET, POST",
-                                   {{"GET", Route::scores_list}, {"POST", Route::scores_create}}));
-      if (!valid_id(seg[2])) return finish(m);
-      if (seg.size() == 3)
-        return with_id(method_match(method, "GET, PUT, DELETE",
-                                    {{"GET", Route::score_get},
-                                     {"PUT", Route::score_put},
-                                     {"DELETE", Route::score_delete}}),
-                       seg[2]);
-      if (seg.size() == 4 && seg[3] == "poses")
-        return with_id(method_match(method, "GET", {{"GET", Route::score_poses}}), seg[2]);
-      if (seg.size() == 4 && seg[3] == "export.glb")
-        return with_id(method_match(method, "GET", {{"GET", Route::score_export_glb}}), seg[2]);
-      if (seg.size() == 4 && seg[3] == "export.bvh")
-        return with_id(method_match(method, "GET", {{"GET", Route::score_export_bvh}}), seg[2]);
-      return finish(m);
-    }
-    if (seg.size() >= 2 && seg[1] == "rooms") {
-      if (seg.size() == 2)
-        return finish(method_match(method, "GET, POST",
-                                   {{"GET", Route::rooms_list}, {"POST", Route::rooms_create}}));
-      if (seg.size() == 3 && valid_id(seg[2]))
-        return with_id(method_match(method, "GET, DELETE",
-                                    {{"GET", Route::room_get}, {"DELETE", Route::room_delete}}),
-                       seg[2]);
-    }
-    return finish(m);
   }
-  if (!seg.empty() && seg[0] == "ws") {
-    if (seg.size() == 3 && seg[1] == "rooms" && valid_id(seg[2]))
-      return with_id(method_match(method, "GET", {{"GET", Route::room_socket}}), seg[2]);
-    return finish(m);
+  if (!allow.empty()) {
+    m.route = Route::method_not_allowed;
+    m.allow = std::move(allow);
+    return finish(std::move(m));
   }
+  if (!seg.empty() && (seg[0] == "api" || seg[0] == "ws")) return finish(m);
 
   // the viewer's static files
   std::string file;
@@ -207,33 +207,47 @@ Match match(std::string_view method, std::string_view target) {
     file.append(s);
   }
   if (file.empty() || path.back() == '/') file += file.empty() ? "index.html" : "/index.html";
-  Match r = method_match(method, "GET, HEAD",
-                         {{"GET", Route::static_file}, {"HEAD", Route::static_file}});
-  if (r.route == Route::static_file) r.file = std::move(file);
+  Match r;
+  if (method == "GET" || method == "HEAD") {
+    r.route = Route::static_file;
+    r.file = std::move(file);
+  } else {
+    r.route = Route::method_not_allowed;
+    r.allow = "GET, HEAD";
+  }
   return finish(std::move(r));
 }
 
-const std::vector<RouteEntry>& route_table() {
-  static const std::vector<RouteEntry> table = {
-      {"GET", "/livez"},
-      {"GET", "/readyz"},
-      {"GET", "/metrics"},
-      {"GET", "/api/openapi.json"},
-      {"GET", "/api/avatar.glb"},
-      {"GET", "/api/scores"},
-      {"POST", "/api/scores"},
-      {"GET", "/api/scores/{id}"},
-      {"PUT", "/api/scores/{id}"},
-      {"DELETE", "/api/scores/{id}"},
-      {"GET", "/api/scores/{id}/poses"},
-      {"GET", "/api/scores/{id}/export.glb"},
-      {"GET", "/api/scores/{id}/export.bvh"},
-      {"GET", "/api/rooms"},
-      {"POST", "/api/rooms"},
-      {"GET", "/api/rooms/{id}"},
-      {"DELETE", "/api/rooms/{id}"},
-      {"GET", "/ws/rooms/{id}"},
+const std::vector<RouteSpec>& routes() {
+  static const std::vector<RouteSpec> table = {
+      {"GET", "/livez", Route::livez, false, "", true},
+      {"GET", "/readyz", Route::readyz, false, "", true},
+      {"GET", "/metrics", Route::metrics, false, "", true},
+      {"GET", "/api/openapi.json", Route::openapi},
+      {"GET", "/api/avatar.glb", Route::avatar},
+      {"GET", "/api/scores", Route::scores_list},
+      {"POST", "/api/scores", Route::scores_create, true},
+      {"GET", "/api/scores/{id}", Route::score_get, false, "revision"},
+      {"PUT", "/api/scores/{id}", Route::score_put, true},
+      {"DELETE", "/api/scores/{id}", Route::score_delete},
+      {"GET", "/api/scores/{id}/poses", Route::score_poses, false, "revision"},
+      {"GET", "/api/scores/{id}/export.glb", Route::score_export_glb, false, "revision"},
+      {"GET", "/api/scores/{id}/export.bvh", Route::score_export_bvh, false, "revision,dancer"},
+      {"GET", "/api/rooms", Route::rooms_list},
+      {"POST", "/api/rooms", Route::rooms_create},
+      {"GET", "/api/rooms/{id}", Route::room_get},
+      {"DELETE", "/api/rooms/{id}", Route::room_delete},
+      {"GET", "/ws/rooms/{id}", Route::room_socket, false, "role,token"},
   };
+  return table;
+}
+
+const std::vector<RouteEntry>& route_table() {
+  static const std::vector<RouteEntry> table = [] {
+    std::vector<RouteEntry> out;
+    for (const auto& r : routes()) out.push_back({r.method, r.path});
+    return out;
+  }();
   return table;
 }
 

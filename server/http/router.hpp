@@ -8,8 +8,9 @@
 //    bad_request, never a path outside the viewer folder.
 //  - Path parameters (score and room ids) match kIdPattern: 1..64 bytes of [A-Za-z0-9._-], not
 //    starting with '.'.
-//  - route_table() lists every (method, OpenAPI path template) the router answers other than
-//    the static viewer files; tests compare it with server/http/openapi.json.
+//  - Every route is a row of routes(); a query key that its row does not list is bad_request
+//    (the viewer's static files take any query). route_table() lists every (method, OpenAPI
+//    path template) of the table; tests compare it with server/http/openapi.json.
 #pragma once
 
 #include <optional>
@@ -57,8 +58,24 @@ struct Query {
   std::optional<std::string> get(std::string_view key) const;
 };
 
+// One row of the routing table: everything the service knows about a route in one place. The
+// router matches on it, the HTTP session reads its body limit and whether it is answered on the
+// I/O thread, route_table() and the OpenAPI check are made from it.
+struct RouteSpec {
+  std::string_view method;  // "GET"
+  std::string_view path;    // OpenAPI template, "{id}" for an id segment (kIdPattern)
+  Route route;
+  bool score_body = false;     // the body is a score (kMaxScoreBody), else kMaxOtherBody
+  std::string_view query;      // the query keys it takes, comma-separated; others: bad_request
+  bool answered_inline = false;  // cheap and non-blocking: answered on the I/O thread
+};
+
+// The table, in the order the OpenAPI document lists the routes.
+const std::vector<RouteSpec>& routes();
+
 struct Match {
   Route route = Route::not_found;
+  const RouteSpec* spec = nullptr;  // the table row, for every route but static_file and errors
   std::string id;     // the {id} of the path, when the route has one
   std::string file;   // static_file: path relative to the viewer folder, '/'-separated, safe
   std::string allow;  // method_not_allowed: the Allow header value ("GET, PUT, DELETE")

@@ -122,6 +122,16 @@ void Session::evict() {
   });
 }
 
+void Session::fail(beast::error_code ec, const char* what) {
+  // what clients do every day (hang up, time out, go away mid-body) is not logged
+  const bool ordinary =
+      ec == beast::http::error::end_of_stream || ec == net::error::operation_aborted ||
+      ec == beast::error::timeout || ec == net::error::eof || ec == net::error::connection_reset ||
+      ec == net::error::broken_pipe || ec == beast::http::error::partial_message;
+  if (!ordinary) std::cerr << "http " << remote_ << " " << what << ": " << ec.message() << "\n";
+  close();
+}
+
 void Session::close() {
   boost::system::error_code ignored;
   stream_.socket().shutdown(net::ip::tcp::socket::shutdown_both, ignored);
@@ -148,7 +158,7 @@ void Session::on_header(beast::error_code ec, std::size_t) {
   started_ = std::chrono::steady_clock::now();
   if (ec == beast::http::error::end_of_stream || ec == net::error::operation_aborted ||
       ec == beast::error::timeout || ec == net::error::eof || ec == net::error::connection_reset)
-    return close();
+    return fail(ec, "read");
   method_ = "-";
   target_ = "-";
   if (ec) {
@@ -188,7 +198,7 @@ void Session::on_header(beast::error_code ec, std::size_t) {
         beast::http::status::continue_, req.version());
     beast::http::async_write(
         stream_, *cont, [self = shared_from_this(), cont](beast::error_code wec, std::size_t) {
-          if (wec) return self->close();
+          if (wec) return self->fail(wec, "write 100-continue");
           self->stream_.expires_after(kBodyTimeout);
           beast::http::async_read(self->stream_, self->buffer_, *self->parser_,
                                   beast::bind_front_handler(&Session::on_body, self));
@@ -208,7 +218,7 @@ void Session::on_body(beast::error_code ec, std::size_t) {
                 parser_->get().version(), false));
   if (ec == beast::error::timeout || ec == net::error::eof || ec == net::error::connection_reset ||
       ec == beast::http::error::partial_message)
-    return close();
+    return fail(ec, "read body");
   if (ec)
     return send(problem(400, "Bad Request", "malformed HTTP request: " + ec.message(), 11, false));
   dispatch_request();
@@ -284,7 +294,7 @@ void Session::send(Response res) {
 
 void Session::on_write(bool keep_alive, beast::error_code ec, std::size_t) {
   response_.reset();
-  if (ec) return close();
+  if (ec) return fail(ec, "write");
   if (!keep_alive) {
     boost::system::error_code ignored;
     stream_.socket().shutdown(net::ip::tcp::socket::shutdown_send, ignored);

@@ -65,42 +65,42 @@ Clock::Applied Clock::apply(const proto::ControlBody& body, std::uint64_t now_us
     state_.time = t;
   };
   std::visit(
-      [&](const auto& m) {
-        using T = std::decay_t<decltype(m)>;
-        if constexpr (std::is_same_v<T, proto::Play>) {
-          // at the end without a loop, play starts over
-          if (!state_.loop && state_.time >= timeline_.duration && timeline_.duration > 0) {
-            state_.time = 0.0;
-            a.discontinuity = true;
-          }
-          state_.playing = true;
-        } else if constexpr (std::is_same_v<T, proto::Pause>) {
-          state_.playing = false;
-        } else if constexpr (std::is_same_v<T, proto::Seek>) {
-          if (m.time) {
-            jump(*m.time);
-          } else {
-            const auto& b = timeline_.bars[static_cast<std::size_t>(m.bar - 1)];
-            jump(b.start + (m.count - 1.0) * b.duration / b.counts);
-          }
-        } else if constexpr (std::is_same_v<T, proto::Tempo>) {
-          state_.tempo = std::clamp(m.factor, proto::kMinTempo, proto::kMaxTempo);
-        } else if constexpr (std::is_same_v<T, proto::Loop>) {
-          state_.loop = m.range;
-          if (state_.loop && (state_.time < loop_start() || state_.time >= loop_end())) {
-            state_.time = loop_start();
-            a.discontinuity = true;
-          }
-        } else if constexpr (std::is_same_v<T, proto::Effort>) {
-          state_.effort = m.effort;
-        } else if constexpr (std::is_same_v<T, proto::Choose>) {
-          std::vector<std::string> ids;
-          for (const auto& d : timeline_.dancers)
-            if (std::find(m.ids.begin(), m.ids.end(), d.id) != m.ids.end()) ids.push_back(d.id);
-          if (ids != state_.dancers) a.discontinuity = true;
-          state_.dancers = std::move(ids);
-        }
-      },
+      proto::Exhaustive{
+          [&](const proto::Play&) {
+            // at the end without a loop, play starts over
+            if (!state_.loop && state_.time >= timeline_.duration && timeline_.duration > 0) {
+              state_.time = 0.0;
+              a.discontinuity = true;
+            }
+            state_.playing = true;
+          },
+          [&](const proto::Pause&) { state_.playing = false; },
+          [&](const proto::Seek& m) {
+            if (m.time) {
+              jump(*m.time);
+            } else {
+              const auto& b = timeline_.bars[static_cast<std::size_t>(m.bar - 1)];
+              jump(b.start + (m.count - 1.0) * b.duration / b.counts);
+            }
+          },
+          [&](const proto::Tempo& m) {
+            state_.tempo = std::clamp(m.factor, proto::kMinTempo, proto::kMaxTempo);
+          },
+          [&](const proto::Loop& m) {
+            state_.loop = m.range;
+            if (state_.loop && (state_.time < loop_start() || state_.time >= loop_end())) {
+              state_.time = loop_start();
+              a.discontinuity = true;
+            }
+          },
+          [&](const proto::Effort& m) { state_.effort = m.effort; },
+          [&](const proto::Choose& m) {
+            std::vector<std::string> ids;
+            for (const auto& d : timeline_.dancers)
+              if (std::find(m.ids.begin(), m.ids.end(), d.id) != m.ids.end()) ids.push_back(d.id);
+            if (ids != state_.dancers) a.discontinuity = true;
+            state_.dancers = std::move(ids);
+          }},
       body);
   return a;
 }

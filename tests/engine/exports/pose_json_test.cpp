@@ -1,4 +1,4 @@
-// engine/exports/pose_json.hpp: the arabesque.pose/1 document of interfaces.md.
+// engine/exports/pose_json.hpp: the arabesque.pose/1 document of engine/exports/README.md.
 #include "engine/exports/pose_json.hpp"
 
 #include <gtest/gtest.h>

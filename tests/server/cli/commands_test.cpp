@@ -1,4 +1,4 @@
-// server/cli/commands.hpp: `arabesque check` and `arabesque pose` as interfaces.md says,
+// server/cli/commands.hpp: `arabesque check` and `arabesque pose` as server/README.md says,
 // run as the real program.
 #include "server/cli/commands.hpp"
 

@@ -68,10 +68,37 @@ TEST(Router, StaticFilesCannotEscapeTheViewerFolder) {
     EXPECT_EQ(match("GET", t).route, Route::bad_request) << t;
 }
 
+// A route takes the query keys its table row lists; a misspelt or unknown one is an error, not
+// silently ignored (`?fps=` on an export, `?revison=`).
+TEST(Router, UnknownQueryKeysAreBadRequests) {
+  EXPECT_EQ(match("GET", "/api/scores/x/export.bvh?dancer=A&revision=2").route,
+            Route::score_export_bvh);
+  const Match fps = match("GET", "/api/scores/x/export.glb?fps=24");
+  EXPECT_EQ(fps.route, Route::bad_request);
+  EXPECT_NE(fps.error.find("fps"), std::string::npos) << fps.error;
+  EXPECT_NE(fps.error.find("revision"), std::string::npos) << "says what it takes: " << fps.error;
+  EXPECT_EQ(match("GET", "/api/scores/x?revison=2").route, Route::bad_request);
+  EXPECT_EQ(match("GET", "/livez?x=1").route, Route::bad_request);
+  EXPECT_EQ(match("GET", "/ws/rooms/r-1?role=viewer&token=t").route, Route::room_socket);
+  EXPECT_EQ(match("GET", "/app.js?v=3").route, Route::static_file) << "static files take any";
+}
+
+// Each row of the table drives the limits the session applies.
+TEST(Router, TheTableCarriesBodyLimitsAndInlineAnswers) {
+  EXPECT_TRUE(match("POST", "/api/scores").spec->score_body);
+  EXPECT_TRUE(match("PUT", "/api/scores/x").spec->score_body);
+  EXPECT_FALSE(match("POST", "/api/rooms").spec->score_body);
+  EXPECT_TRUE(match("GET", "/livez").spec->answered_inline);
+  EXPECT_TRUE(match("GET", "/metrics").spec->answered_inline);
+  EXPECT_FALSE(match("GET", "/api/scores").spec->answered_inline);
+  EXPECT_EQ(match("GET", "/index.html").spec, nullptr);
+  EXPECT_EQ(route_table().size(), routes().size());
+}
+
 TEST(Router, Queries) {
   EXPECT_EQ(match("GET", "/api/scores/x?revision=1&revision=2").route, Route::bad_request);
   EXPECT_EQ(match("GET", "/api/scores/x?a=%zz").route, Route::bad_request);
-  const Match m = match("GET", "/api/scores/x?name=a+b%21&flag");
+  const Match m = match("GET", "/index.html?name=a+b%21&flag");
   EXPECT_EQ(m.query.get("name"), "a b!");
   EXPECT_EQ(m.query.get("flag"), "");
   EXPECT_FALSE(m.query.get("other"));
