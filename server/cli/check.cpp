@@ -28,15 +28,9 @@ int check(int argc, char** argv) {
   }
   const bool quiet = a.options.count("--quiet") > 0;
   bool any_error = false;
-  for (const std::string& path : a.positional) {
-    Loaded l = load_score(path);
-    std::vector<std::string> warnings;
-    if (l.score) warnings = rule_diagnostics(*l.score, l.errors);
-    for (const auto& e : l.errors) std::cerr << e.format() << "\n";
-    if (!quiet)
-      for (const auto& w : warnings) std::cerr << w << "\n";
-    any_error |= !l.errors.empty();
-  }
+  engine::pipeline::Options keys_only;  // the key poses are what check judges
+  keys_only.motion = false;
+  for (const std::string& path : a.positional) any_error |= report(load(path, keys_only), quiet);
   return any_error ? 1 : 0;
 }
 

@@ -197,27 +197,14 @@ int export_motion(int argc, char** argv) {
     return 2;
   }
 
-  Loaded l = load_score(a.positional[0]);
-  if (!l.score) {
-    for (const auto& e : l.errors) std::cerr << e.format() << "\n";
-    return 1;
-  }
   using namespace engine;
-  const score::Score& s = *l.score;
-  const rules::Settings settings = rules::settings_for(
-      s, turnout ? std::optional<float>(static_cast<float>(*turnout)) : std::nullopt);
-  const rules::Solver solver(skeleton::default_dancer(), skeleton::Profile::ballet, settings);
-  const motion::Motion m = motion::Motion::compile(s, solver);
-
-  // The rules' errors (positions no dancer can take) reject the score, as in check and pose.
-  std::vector<score::Diagnostic> errors, corrections;
-  for (std::size_t d = 0; d < m.dancer_count(); ++d)
-    for (const motion::Key& k : m.dancer(d).keys)
-      rules::append_rule_diagnostics(s, solver, k.pose.warnings, errors, corrections);
-  if (!errors.empty()) {
-    for (const auto& e : errors) std::cerr << e.format() << "\n";
-    return 1;
-  }
+  pipeline::Options po;
+  if (turnout) po.turnout = static_cast<float>(*turnout);
+  po.key_poses = false;  // the motion's own keys carry the rules' corrections
+  // the rules' errors (positions no dancer can take) reject the score, as in check and pose
+  const pipeline::Result r = load(a.positional[0], po);
+  if (report(r, true)) return 1;
+  const motion::Motion& m = *r.motion;
 
   std::vector<std::size_t> dancers;
   if (a.options.count("--dancer")) {

@@ -1,24 +1,19 @@
-// Reading a score file for the command line: bounded read, then the parser.
+// A score file through the engine's pipeline (engine/pipeline/pipeline.hpp) for the command
+// line: a bounded read, then parse, solve, diagnostics and, when asked, motion.
 #pragma once
 
-#include <optional>
 #include <string>
-#include <vector>
 
-#include "engine/score/parser.hpp"
+#include "engine/pipeline/pipeline.hpp"
 
 namespace server::cli {
 
-struct Loaded {
-  std::optional<engine::score::Score> score;
-  std::vector<engine::score::Diagnostic> errors;  // parse errors, or one "cannot read"
-};
+// An unreadable file is one error ("cannot read the file") at 1:1 of `path`; a file over
+// engine::score::kMaxBytes is read one byte past the limit so that the parser reports it.
+engine::pipeline::Result load(const std::string& path, const engine::pipeline::Options& o);
 
-Loaded load_score(const std::string& path);
-
-// The score's errors as the rules see them too: unreachable positions beyond tolerance.
-// Appends to `errors`; returns the rules' warnings formatted as `file:line:col: warning: ...`.
-std::vector<std::string> rule_diagnostics(const engine::score::Score& s,
-                                          std::vector<engine::score::Diagnostic>& errors);
+// Prints every error and (unless `quiet`) every warning on stderr, one `file:line:col: ...`
+// line each; true when there were errors.
+bool report(const engine::pipeline::Result& r, bool quiet = false);
 
 }  // namespace server::cli

@@ -60,12 +60,6 @@ int print_sampled(const engine::score::Score& s, const engine::motion::Motion& m
   return 0;
 }
 
-// Prints the rules' errors of a score; true if there were any.
-bool report_errors(const std::vector<engine::score::Diagnostic>& errors) {
-  for (const auto& e : errors) std::cerr << e.format() << "\n";
-  return !errors.empty();
-}
-
 }  // namespace
 
 int pose(int argc, char** argv) {
@@ -90,36 +84,17 @@ int pose(int argc, char** argv) {
     return 2;
   }
 
-  Loaded l = load_score(a.positional[0]);
-  if (!l.score) {
-    for (const auto& e : l.errors) std::cerr << e.format() << "\n";
-    return 1;
-  }
   using namespace engine;
-  const score::Score& s = *l.score;
-  const rules::Settings settings =
-      rules::settings_for(s, turnout ? std::optional<float>(static_cast<float>(*turnout))
-                                     : std::nullopt);
-  const skeleton::Skeleton skel = skeleton::default_dancer();
-  const rules::Solver solver(skel, skeleton::Profile::ballet, settings);
-  std::vector<score::Diagnostic> errors, corrections;
-  if (fps) {
-    // the motion solves every key itself: its keys carry the rules' corrections
-    const motion::Motion m = motion::Motion::compile(s, solver);
-    for (std::size_t d = 0; d < m.dancer_count(); ++d)
-      for (const motion::Key& k : m.dancer(d).keys)
-        rules::append_rule_diagnostics(s, solver, k.pose.warnings, errors, corrections);
-    if (report_errors(errors)) return 1;
-    return print_sampled(s, m, *fps, effort);
-  }
-  const auto keys = rules::solve_key_poses(s, solver);
-  for (const auto& dancer : keys)
-    for (const auto& k : dancer)
-      rules::append_rule_diagnostics(s, solver, k.pose.warnings, errors, corrections);
-  if (report_errors(errors)) return 1;
-
-  const auto frames = exports::key_frames(s, motion::timing_of(s), keys);
-  std::cout << exports::pose_json(skel, frames, s.file);
+  pipeline::Options o;
+  if (turnout) o.turnout = static_cast<float>(*turnout);
+  // sampled: the motion solves every key itself and its keys carry the rules' corrections
+  o.key_poses = !fps;
+  o.motion = static_cast<bool>(fps);
+  const pipeline::Result r = load(a.positional[0], o);
+  if (report(r, true)) return 1;
+  if (fps) return print_sampled(*r.score, *r.motion, *fps, effort);
+  const auto frames = exports::key_frames(*r.score, motion::timing_of(*r.score), r.keys);
+  std::cout << exports::pose_json(skeleton::default_dancer(), frames, r.score->file);
   return 0;
 }
 

@@ -7,6 +7,7 @@
 #include <nlohmann/json.hpp>
 
 #include "engine/exports/pose_json.hpp"
+#include "engine/pipeline/pipeline.hpp"
 #include "engine/score/parser.hpp"
 #include "engine/skeleton/skeleton.hpp"
 
@@ -14,11 +15,6 @@ namespace server::scores {
 
 namespace {
 using namespace engine;
-
-rules::Solver make_solver(const score::Score& s) {
-  return rules::Solver(skeleton::default_dancer(), skeleton::Profile::ballet,
-                       rules::settings_for(s));
-}
 }  // namespace
 
 // Motion keeps data per key and per distinct pair of consecutive key poses (transitions between
@@ -48,36 +44,32 @@ CompileResult compile(std::string_view text, std::string_view file_name) {
     out.errors = std::move(parsed.errors);
     return out;
   }
-  auto c = std::make_shared<Compiled>();
-  c->score = std::move(*parsed.score);
-  const score::Score& s = c->score;
-  const rules::Solver solver = make_solver(s);
-  c->keys = rules::solve_key_poses(s, solver);
-  std::vector<score::Diagnostic> corrections;
-  for (const auto& dancer : c->keys)
-    for (const auto& k : dancer)
-      rules::append_rule_diagnostics(s, solver, k.pose.warnings, out.errors, corrections);
-  c->warnings = corrections.size();
-  if (!out.errors.empty()) return out;
-
-  c->motion = motion::Motion::compile(s, solver);
-  c->title = s.header.title;
-  const motion::Timing& timing = c->motion.timing();
   std::uint32_t bar_count = 1;
-  for (const auto& b : s.bars) bar_count = std::max(bar_count, b.number);
-  for (const auto& f : s.frames) bar_count = std::max(bar_count, f.bar);
+  for (const auto& b : parsed.score->bars) bar_count = std::max(bar_count, b.number);
+  for (const auto& f : parsed.score->frames) bar_count = std::max(bar_count, f.bar);
   if (bar_count > kMaxBars) {
-    score::SourcePos at{};
-    for (const auto& f : s.frames)
-      if (f.bar == bar_count) at = f.pos;
     score::Diagnostic d;
     d.file = std::string(file_name);
-    d.pos = at;
+    for (const auto& f : parsed.score->frames)
+      if (f.bar == bar_count) d.pos = f.pos;
     d.message = "the score reaches bar " + std::to_string(bar_count) +
                 "; the service takes scores of at most " + std::to_string(kMaxBars) + " bars";
     out.errors.push_back(std::move(d));
     return out;
   }
+  pipeline::Result r = pipeline::run(std::move(*parsed.score));
+  if (!r.ok()) {
+    out.errors = std::move(r.errors);
+    return out;
+  }
+  auto c = std::make_shared<Compiled>();
+  c->score = std::move(*r.score);  // the keys' frame pointers move with the frames' storage
+  c->keys = std::move(r.keys);
+  c->motion = std::move(*r.motion);
+  c->warnings = r.warnings.size();
+  const score::Score& s = c->score;
+  c->title = s.header.title;
+  const motion::Timing& timing = c->motion.timing();
   const double bar_seconds = timing.counts_per_bar * timing.seconds_per_count();
   for (std::uint32_t b = 1; b <= bar_count; ++b)
     c->timeline.bars.push_back(proto::Bar{static_cast<int>(b), timing.time_of(b, 1.0), bar_seconds,
