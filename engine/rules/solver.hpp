@@ -54,6 +54,8 @@ class Solver {
   const Preset& preset() const { return preset_; }
   const Settings& settings() const { return settings_; }
   float rounded_chord() const { return rounded_chord_; }
+  // Capsule radii of the legs' intersection check.
+  const LegRadii& leg_radii() const { return radii_; }
   // The preset's classical hand as local rotations of the finger joints (identity elsewhere).
   const std::array<glm::quat, skeleton::kJointCount>& hand_pose() const { return hand_; }
   // Ankle plantar flexion of a pointed foot: in line with the shin on this skeleton's foot.
