@@ -1,5 +1,8 @@
 #include "engine/motion/motion.hpp"
 
+#include "engine/rules/math.hpp"
+#include "engine/rules/pose_identity.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <cassert>
@@ -24,6 +27,11 @@ using curves::rotation_log;
 using curves::SlerpArc;
 using curves::wave;
 using curves::yaw_quat;
+using rules::detail::axis_angle;
+using rules::detail::perpendicular;
+using rules::detail::safe_normalize;
+using rules::detail::shortest_arc;
+using rules::detail::two_bone_flexion;
 using detail::Compiled;
 using detail::FootPath;
 using detail::Mod;
@@ -50,132 +58,10 @@ constexpr std::array<score::Extremity, 2> kFootExt{score::Extremity::right_foot,
 
 bool is_leg(std::size_t j) { return j >= I(J::leftUpperLeg) && j <= I(J::rightToes); }
 
-glm::vec3 safe_normalize(const glm::vec3& v, const glm::vec3& fallback) {
-  const float l = glm::length(v);
-  return l > 1e-7f ? v / l : fallback;
-}
-
-glm::vec3 perpendicular(const glm::vec3& v, const glm::vec3& axis, const glm::vec3& fallback) {
-  return safe_normalize(v - glm::dot(v, axis) * axis, fallback);
-}
-
-// Shortest rotation taking unit vector a to unit vector b (no trig).
-glm::quat shortest_arc(const glm::vec3& a, const glm::vec3& b) {
-  const float d = glm::dot(a, b);
-  if (d < -0.99999f) {
-    const glm::vec3 h = std::abs(a.y) < 0.9f ? glm::vec3(0, 1, 0) : glm::vec3(1, 0, 0);
-    return glm::quat(0.0f, glm::normalize(glm::cross(a, h)));
-  }
-  const glm::vec3 c = glm::cross(a, b);
-  return glm::normalize(glm::quat(1.0f + d, c.x, c.y, c.z));
-}
-
-glm::quat axis_angle(const glm::vec3& unit_axis, float radians) {
-  float s, c;
-  curves::sincos(0.5f * radians, s, c);
-  return glm::quat(c, s * unit_axis.x, s * unit_axis.y, s * unit_axis.z);
-}
-
 float wrap_pi(float a) {
   while (a > kPi) a -= 2.0f * kPi;
   while (a < -kPi) a += 2.0f * kPi;
   return a;
-}
-
-// Knee flexion (radians, 0 straight) of a two-bone chain a, b whose ends are d apart; the
-// half-angle form stays well conditioned near a straight leg.
-float flexion(float a, float b, float d) {
-  const float r = std::max(0.0f, (a + b - d) * (a + b + d)) / (4.0f * a * b);
-  return 2.0f * std::asin(std::sqrt(std::min(1.0f, r)));
-}
-
-// A solve-cache key under construction: the spec's fields as bytes, in a fixed buffer (one
-// allocation per key, when it becomes a string).
-struct KeyBytes {
-  std::array<char, 512> data{};
-  std::size_t n = 0;
-};
-template <class T>
-void put(KeyBytes& k, const T& v) {
-  static_assert(sizeof(T) <= 16);
-  if (k.n + sizeof v <= k.data.size()) std::memcpy(k.data.data() + k.n, &v, sizeof v);
-  k.n += sizeof v;  // past the buffer only if the spec grows beyond it: asserted in solve_key
-}
-
-// The statement positions a spec carries, in a fixed order (for the solve cache).
-std::array<score::SourcePos, 17> positions(const rules::PoseSpec& sp) {
-  std::array<score::SourcePos, 17> p{};
-  for (int e = 0; e < 4; ++e) {
-    p[e] = sp.ext[e].pos;
-    p[4 + e] = sp.ext[e].bend_pos;
-  }
-  p[8] = sp.head.pos;
-  p[9] = sp.body.pos;
-  p[10] = sp.pelvis.pos;
-  p[11] = sp.plie_pos;
-  p[12] = sp.releve_pos;
-  p[13] = sp.elevation_pos;
-  p[14] = sp.feet ? sp.feet->pos : score::SourcePos{};
-  p[15] = sp.frame_pos;
-  p[16] = score::SourcePos{};
-  return p;
-}
-
-// Everything the solver reads from a spec, as bytes, plus which of its statement positions
-// coincide: two specs with the same key solve to the same pose, and the warnings of one map to
-// the other's lines field by field.
-std::string solve_key(const rules::PoseSpec& sp) {
-  KeyBytes k;
-  for (const auto& e : sp.ext) {
-    put(k, e.point.height);
-    put(k, e.point.width);
-    put(k, e.point.depth);
-    put(k, e.support);
-    put(k, e.foot_contact);
-    put(k, e.hand_contact);
-    put(k, e.shape);
-    put(k, e.palm_down);
-    put(k, e.from_named_feet);
-    const bool b = e.bend.has_value();
-    put(k, b);
-    if (b) {
-      put(k, e.bend->height);
-      put(k, e.bend->width);
-      put(k, e.bend->depth);
-    }
-  }
-  const bool f = sp.feet.has_value();
-  put(k, f);
-  if (f) {
-    put(k, sp.feet->position);
-    put(k, sp.feet->front);
-  }
-  for (const rules::CentreState* c : {&sp.head, &sp.body, &sp.pelvis}) {
-    put(k, c->turn);
-    put(k, c->tilt);
-    put(k, c->bend);
-  }
-  const std::int8_t plie = sp.plie ? static_cast<std::int8_t>(*sp.plie) : std::int8_t{-1};
-  const std::int8_t releve = sp.releve ? static_cast<std::int8_t>(*sp.releve) : std::int8_t{-1};
-  put(k, plie);
-  put(k, releve);
-  put(k, sp.elevation_m);
-  put(k, sp.facing);
-  put(k, sp.location_x);
-  put(k, sp.location_z);
-  const auto p = positions(sp);
-  for (std::size_t i = 0; i < p.size(); ++i) {
-    std::uint8_t first = static_cast<std::uint8_t>(i);
-    for (std::size_t j = 0; j < i; ++j) {
-      if (p[j] == p[i]) {
-        first = static_cast<std::uint8_t>(j);
-        break;
-      }
-    }
-    put(k, first);
-  }
-  assert(k.n <= k.data.size());
-  return std::string(k.data.data(), std::min(k.n, k.data.size()));
 }
 
 // Solves each distinct spec once; a repeated pose gets the first solve with its warnings moved
@@ -191,20 +77,20 @@ class SolveCache {
   }
   // Returns the pose id (stable) and writes the pose for this spec.
   std::uint32_t solve(const rules::PoseSpec& spec, rules::KeyPose& out) {
-    std::string key = solve_key(spec);
+    rules::SolveKey key = rules::solve_key(spec);
     auto it = index_.find(key);
     if (it == index_.end()) {
       Entry e;
       solver_.solve(spec, e.pose);
-      e.pos = positions(spec);
+      e.pos = rules::source_positions(spec);
       entries_.push_back(e);
-      it = index_.emplace(std::move(key), static_cast<std::uint32_t>(entries_.size() - 1)).first;
+      it = index_.emplace(key, static_cast<std::uint32_t>(entries_.size() - 1)).first;
       out = entries_.back().pose;
       return it->second;
     }
     const Entry& e = entries_[it->second];
     out = e.pose;
-    const auto now = positions(spec);
+    const auto now = rules::source_positions(spec);
     for (std::uint8_t w = 0; w < out.warnings.count; ++w) {
       auto& wp = out.warnings.items[w].pos;
       for (std::size_t f = 0; f < e.pos.size(); ++f) {
@@ -220,35 +106,21 @@ class SolveCache {
  private:
   struct Entry {
     rules::KeyPose pose;
-    std::array<score::SourcePos, 17> pos{};
+    std::array<score::SourcePos, rules::kSpecPositions> pos{};
     std::optional<rules::WorldPose> world;  // computed on first use
   };
   const rules::Solver& solver_;
-  std::unordered_map<std::string, std::uint32_t> index_;
+  // keyed on the spec's identity as the solver reads it (rules/pose_identity.hpp)
+  std::unordered_map<rules::SolveKey, std::uint32_t, rules::SolveKey::Hash> index_;
   std::deque<Entry> entries_;  // a deque: references to entries stay valid as it grows
 };
 
-// Which feet bear weight in a solved key (Side order: right, left): the rules' plan_feet
-// reading of the spec, confirmed by the solved foot touching the floor.
+// Which feet bear weight in a solved key (Side order: right, left): the rules' reading of the
+// spec (none in the air), confirmed by the solved foot touching the floor.
 std::array<bool, 2> supporting_feet(const rules::PoseSpec& sp, const rules::WorldPose& w,
                                     const skeleton::Skeleton& sk) {
-  std::array<bool, 2> out{};
-  if (sp.elevation_m > 0.0f) return out;
-  bool any = false;
-  for (int k = 0; k < 2; ++k) {
-    const rules::ExtremityState& e = sp.ext[rules::ext_index(kFootExt[k])];
-    const bool floor = e.point.height <= 1.0 + 1e-9;
-    const bool named = e.from_named_feet && sp.feet.has_value();
-    out[k] = named || (floor && e.foot_contact != score::FootContact::touch);
-    any |= out[k];
-  }
-  if (!any) {
-    const int k = sp.ext[rules::ext_index(kFootExt[0])].point.height <=
-                          sp.ext[rules::ext_index(kFootExt[1])].point.height
-                      ? 0
-                      : 1;
-    out[k] = true;
-  }
+  if (sp.elevation_m > 0.0f) return {};
+  std::array<bool, 2> out = rules::supporting_feet(sp).feet;
   for (int k = 0; k < 2; ++k) {
     if (!out[k]) continue;
     const glm::vec3 heel = k == 0 ? sk.right_heel : sk.left_heel;
@@ -458,7 +330,7 @@ void Motion::pose_at(const DancerTrack& t, const Compiled& c, const Segment& g, 
       thigh = H * local[ul];
       const glm::vec3 kn = hip + thigh * off[ll];
       const glm::vec3 an = kn + thigh * (local[ll] * off[ft]);
-      const float delta = flexion(a, b, dt) - flexion(a, b, glm::length(an - hip));
+      const float delta = two_bone_flexion(a, b, dt) - two_bone_flexion(a, b, glm::length(an - hip));
       local[ll] = axis_angle(knee_hinge_[k], delta) * local[ll];
       const glm::vec3 ankle2 = kn + thigh * (local[ll] * off[ft]);
       thigh = shortest_arc(safe_normalize(ankle2 - hip, -kUp), safe_normalize(target - hip, -kUp)) *

@@ -170,7 +170,7 @@ void solve_arm(Ctx& c, Side s, float widen, glm::vec3* wrist_out) {
   } else if (!e.bend && e.hand_contact == score::HandContact::none) {
     wrist_deg = pr.wrist_curve_share * (180.0f - c.S.settings().rounded_deg);
   }
-  w.want[I(aj.hand)] = axis_angle(hinge, wrist_deg) * w.want[I(aj.lower)];
+  w.want[I(aj.hand)] = axis_angle(hinge, wrist_deg * kDeg) * w.want[I(aj.lower)];
   w.has_want[I(aj.upper)] = w.has_want[I(aj.lower)] = w.has_want[I(aj.hand)] = true;
   pose_hand(c, s);
   if (wrist_out) *wrist_out = wrist;

@@ -114,6 +114,7 @@ glm::vec3 support_ankle(const Ctx& c, Side s, const FootPlan& p, float* ankle_pi
 void plan_feet(Ctx& c, FootPlans& plans) {
   const PoseSpec& spec = c.spec;
   const std::array<Side, 2> sides{Side::right, Side::left};
+  const Support support = supporting_feet(spec);
   bool any_named = false;
   for (int k = 0; k < 2; ++k) {
     const ExtremityState& e = spec.ext[ext_index(foot_ext(sides[k]))];
@@ -121,26 +122,13 @@ void plan_feet(Ctx& c, FootPlans& plans) {
     p.pos = e.pos;
     p.named = e.from_named_feet && spec.feet.has_value();
     any_named |= p.named;
-    const bool floor = at_floor_line(e.point);
     p.contact = e.foot_contact;
-    if (p.named) {
-      p.support = true;
-      p.on_floor = true;
-      p.contact = FootContact::flat;
-    } else if (floor && e.foot_contact == FootContact::touch) {
-      p.on_floor = true;
-    } else if (floor && (e.support || e.foot_contact == FootContact::flat ||
-                         e.foot_contact == FootContact::demi_pointe ||
-                         e.foot_contact == FootContact::pointe)) {
-      p.support = true;
-      p.on_floor = true;
-      if (p.contact == FootContact::none) p.contact = FootContact::flat;
-    } else if (floor) {
-      // a foot at the floor line with no contact word: it stands (the commonest meaning)
-      p.support = true;
-      p.on_floor = true;
-      p.contact = FootContact::flat;
-    }
+    if (support.assumed && support.feet[k]) continue;  // grounded below
+    p.support = support.feet[k];
+    p.on_floor = p.support || (at_floor_line(e.point) && e.foot_contact == FootContact::touch);
+    // a named position stands flat; a foot at the floor line with no contact word stands flat
+    // (the commonest meaning)
+    if (p.named || (p.support && p.contact == FootContact::none)) p.contact = FootContact::flat;
   }
   if (any_named) named_feet(c, *spec.feet, plans);
 
@@ -200,15 +188,10 @@ void plan_feet(Ctx& c, FootPlans& plans) {
   if (c.airborne) {
     for (auto& p : plans) p.contact = p.support ? FootContact::flat : p.contact;
   }
-  bool any_support = false;
-  for (auto& p : plans) any_support |= p.support;
-  if (!any_support && !c.airborne) {
+  if (support.assumed) {
     // nothing bears weight: the lower foot is taken as the supporting one
-    const int k = spec.ext[ext_index(Extremity::right_foot)].point.height <=
-                          spec.ext[ext_index(Extremity::left_foot)].point.height
-                      ? 0
-                      : 1;
-    c.warn.add({WarningCode::no_support, spec.ext[ext_index(foot_ext(k == 0 ? Side::right : Side::left))].pos,
+    const int k = support.feet[0] ? 0 : 1;
+    c.warn.add({WarningCode::no_support, spec.ext[ext_index(foot_ext(sides[k]))].pos,
                 k == 0 ? J::rightFoot : J::leftFoot, 0.0f, 0.0f});
     plans[k].support = plans[k].on_floor = true;
     plans[k].contact = FootContact::flat;
@@ -282,8 +265,7 @@ void place_root(Ctx& c, FootPlans& plans) {
       const glm::vec3 hip = root + l.hip_off;
       glm::vec3 ankle = p.ankle;
       const float dist = glm::length(hip - ankle);
-      const float ci = std::clamp((l.a * l.a + l.b * l.b - dist * dist) / (2 * l.a * l.b), -1.0f, 1.0f);
-      const float flex = 180.0f - std::acos(ci) / kDeg;
+      const float flex = two_bone_flexion(l.a, l.b, dist) / kDeg;
       const bool heel_down = p.contact == FootContact::flat;
       if (flex > knee_max) return false;
       if (heel_down) {

@@ -48,7 +48,7 @@ float stave_offset(const score::StavePoint& p, float y_target, const glm::vec3& 
   return shortfall;
 }
 
-glm::quat yaw(float deg) { return axis_angle(kUp, deg); }
+glm::quat yaw(float deg) { return axis_angle(kUp, deg * kDeg); }
 
 glm::quat yaw_to(const glm::vec3& dir) {
   const float dz = dir.z, dx = dir.x;
@@ -59,14 +59,7 @@ glm::quat yaw_to(const glm::vec3& dir) {
 glm::quat pitch(const glm::vec3& dir, float deg) {
   // cross(up, dir) points to the foot's left; a positive turn about it lowers the toes
   const glm::vec3 lateral = glm::normalize(glm::cross(kUp, dir));
-  return axis_angle(lateral, deg);
-}
-
-glm::quat shortest_arc(const glm::vec3& a, const glm::vec3& b) {
-  const float d = glm::dot(a, b);
-  if (d < -0.99999f) return glm::angleAxis(kPi, any_perpendicular(a));
-  const glm::vec3 axis = glm::cross(a, b);
-  return glm::normalize(glm::quat(1.0f + d, axis.x, axis.y, axis.z));
+  return axis_angle(lateral, deg * kDeg);
 }
 
 float two_bone(const glm::vec3& root, glm::vec3& end, float a, float b, const glm::vec3& bend_dir,

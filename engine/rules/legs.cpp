@@ -10,7 +10,7 @@ namespace {
 // Turnout: rotate `patella` about the leg axis `up_leg` (from the distal joint towards the
 // proximal one) outwards by `deg`.
 glm::vec3 turn_out(const glm::vec3& patella, const glm::vec3& up_leg, Side s, float deg) {
-  return axis_angle(up_leg, side_sign(s) * deg) * patella;
+  return axis_angle(up_leg, side_sign(s) * deg * kDeg) * patella;
 }
 
 void solve_leg(Ctx& c, Side s, FootPlan& p, float airborne_lift) {
@@ -74,7 +74,7 @@ void solve_leg(Ctx& c, Side s, FootPlan& p, float airborne_lift) {
     // one puts the knee over the toes, less what the shin turns below the knee
     const bool bent = glm::length(ankle - hip) < lm.reach() - kStraightLegTol;
     patella = perpendicular(p.dir, leg_dir, w.F * kFront);
-    patella = axis_angle(-leg_dir, -sx * (bent ? tibia_turn : tibia_turn + foot_turn)) * patella;
+    patella = axis_angle(-leg_dir, -sx * (bent ? tibia_turn : tibia_turn + foot_turn) * kDeg) * patella;
     patella = perpendicular(patella, leg_dir, w.F * kFront);
   } else {
     // the neutral patella carried by the shortest swing from the rest leg, then turned out
@@ -123,7 +123,7 @@ void solve_leg(Ctx& c, Side s, FootPlan& p, float airborne_lift) {
       const float ex = twist_excess(knee, patella);
       if (std::abs(ex) > kTwistExcessDeg) {
         for (float sign : {1.0f, -1.0f}) {
-          const glm::vec3 pat2 = axis_angle(leg_dir, sign * std::abs(ex)) * patella;
+          const glm::vec3 pat2 = axis_angle(leg_dir, sign * std::abs(ex) * kDeg) * patella;
           glm::vec3 knee2;
           glm::vec3 ankle2 = ankle;
           two_bone(hip, ankle2, lm.upper, lm.lower, pat2, knee2);

@@ -1,4 +1,5 @@
-// Small vector helpers for the rules (internal to engine/rules).
+// The engine's geometry toolbox: small vector and rotation helpers shared by the rules and the
+// motion (angles in radians unless a name says degrees).
 #pragma once
 
 #include <algorithm>
@@ -43,9 +44,24 @@ inline glm::quat frame_rotation(const glm::vec3& r, const glm::vec3& s, const gl
   return glm::normalize(glm::quat_cast(to * glm::transpose(from)));
 }
 
-// Rotation about `axis` (unit) by `deg` degrees.
-inline glm::quat axis_angle(const glm::vec3& axis, float deg) {
-  return glm::angleAxis(deg * kDeg, axis);
+// Rotation about `axis` (unit) by `radians`.
+inline glm::quat axis_angle(const glm::vec3& axis, float radians) {
+  return glm::angleAxis(radians, axis);
+}
+
+// Shortest rotation taking unit vector a to unit vector b.
+inline glm::quat shortest_arc(const glm::vec3& a, const glm::vec3& b) {
+  const float d = glm::dot(a, b);
+  if (d < -0.99999f) return glm::angleAxis(kPi, any_perpendicular(a));
+  const glm::vec3 axis = glm::cross(a, b);
+  return glm::normalize(glm::quat(1.0f + d, axis.x, axis.y, axis.z));
+}
+
+// The two-bone law of cosines: the middle joint's flexion (radians, 0 straight) of a chain with
+// bones a and b whose ends are d apart, in the half-angle form, well conditioned near straight.
+inline float two_bone_flexion(float a, float b, float d) {
+  const float r = std::max(0.0f, (a + b - d) * (a + b + d)) / (4.0f * a * b);
+  return 2.0f * std::asin(std::sqrt(std::min(1.0f, r)));
 }
 
 inline float angle_between_deg(const glm::vec3& a, const glm::vec3& b) {

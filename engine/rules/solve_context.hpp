@@ -18,6 +18,7 @@
 #include <glm/vec3.hpp>
 
 #include "engine/rules/math.hpp"
+#include "engine/rules/pose_identity.hpp"
 #include "engine/rules/solver.hpp"
 
 namespace engine::rules::detail {
@@ -36,7 +37,6 @@ inline const glm::vec3 kUp(0, 1, 0), kFront(0, 0, 1), kLeft(1, 0, 0);
 inline const glm::quat kIdentity(1, 0, 0, 0);
 
 // ---- tolerances (named once; metres unless the name says degrees) ----
-inline constexpr double kFloorLineTol = 1e-9;       // a stave height at the floor line (H = 1)
 inline constexpr float kReachTol = 1e-4f;           // a shortfall below this is not reported
 inline constexpr float kMinChain = 1e-4f;           // two-bone: ends closer than |a - b| + this
 inline constexpr float kStraightLegTol = 1e-3f;     // a leg this much short of its reach is bent
@@ -49,8 +49,6 @@ inline constexpr float kElbowSideTol = 1e-3f;       // lateral part of the elbow
 inline constexpr float kClampWarnDeg = 0.5f;        // a joint clamp reported from this excess
 inline constexpr float kFloorTol = 1e-3f;           // below the floor by this: corrected
 inline constexpr float kOverlapTol = 1e-3f;         // legs' capsules overlap left: corrected
-
-inline bool at_floor_line(const score::StavePoint& p) { return p.height <= 1.0 + kFloorLineTol; }
 
 inline float side_sign(Side s) { return s == Side::left ? 1.0f : -1.0f; }
 inline Extremity hand_ext(Side s) {
@@ -122,8 +120,6 @@ glm::quat yaw(float deg);
 glm::quat yaw_to(const glm::vec3& dir);
 // Plantar flexion (about the foot's lateral axis) of the foot whose direction is `dir`.
 glm::quat pitch(const glm::vec3& dir, float deg);
-// Shortest rotation taking unit vector a to unit vector b.
-glm::quat shortest_arc(const glm::vec3& a, const glm::vec3& b);
 
 // Foot geometry on the floor: the rest vectors from the ankle.
 struct FootGeo {

@@ -17,9 +17,9 @@ glm::quat centre_rotation(const CentreState& c, const CentreRange& r) {
   const float turn = c.turn * r.turn;
   const float tilt = c.tilt * r.tilt;
   const float bend = c.bend * (c.bend >= 0 ? r.bend_forward : r.bend_back);
-  const glm::quat qt = axis_angle(kUp, turn);
-  const glm::quat ql = axis_angle(-kFront, tilt);
-  const glm::quat qb = axis_angle(kLeft, bend);
+  const glm::quat qt = axis_angle(kUp, turn * kDeg);
+  const glm::quat ql = axis_angle(-kFront, tilt * kDeg);
+  const glm::quat qb = axis_angle(kLeft, bend * kDeg);
   return glm::normalize(qt * ql * qb);
 }
 
@@ -79,7 +79,7 @@ void compensate_raised_leg(Ctx& c) {
       }
     }
   }
-  c.w.pelvis_extra = axis_angle(kUp, open) * axis_angle(kLeft, best_tilt);
+  c.w.pelvis_extra = axis_angle(kUp, open * kDeg) * axis_angle(kLeft, best_tilt * kDeg);
 }
 
 void solve_centre(Ctx& c) {
