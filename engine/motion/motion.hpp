@@ -169,7 +169,7 @@ class Motion {
 
   // Compile-time constants of the effort mappings (engine/motion/README.md).
   struct Amounts {
-    static constexpr float space_hand_m = 0.15f;    // hand detour at space -1
+    static constexpr float space_hand_m = 0.35f;   // hand detour at space -1
     static constexpr float space_leg_deg = 6.0f;    // raised leg detour at space -1
     static constexpr float space_head_deg = 6.0f;   // head+neck minor axes at space -1
     static constexpr float space_chest_deg = 3.0f;  // chest and spine, each

@@ -78,7 +78,7 @@ void solve_arm(Ctx& c, Side s, float widen, glm::vec3* wrist_out) {
     if (sf2 > kReachTol) c.warn.add({WarningCode::unreachable, e.pos, aj.hand, sf2, am.lower});
     wrist = elbow + body * woff;
   } else {
-    const float l = straight ? am.reach() : c.S.rounded_chord();
+    const float l = straight ? am.reach() : c.S.chord(c.S.elbow_deg(e));
     glm::vec3 off;
     float reach_w = 0.0f;
     score::StavePoint pt = e.point;
@@ -168,7 +168,7 @@ void solve_arm(Ctx& c, Side s, float widen, glm::vec3* wrist_out) {
   if (straight) {
     wrist_deg = -pr.arabesque_wrist_lift_deg;
   } else if (!e.bend && e.hand_contact == score::HandContact::none) {
-    wrist_deg = pr.wrist_curve_share * (180.0f - c.S.settings().rounded_deg);
+    wrist_deg = std::min(pr.wrist_curve_max_deg, pr.wrist_curve_share * (180.0f - c.S.elbow_deg(e)));
   }
   w.want[I(aj.hand)] = axis_angle(hinge, wrist_deg * kDeg) * w.want[I(aj.lower)];
   w.has_want[I(aj.upper)] = w.has_want[I(aj.lower)] = w.has_want[I(aj.hand)] = true;

@@ -10,15 +10,30 @@
 namespace engine::rules {
 namespace {
 
+// The number of fields of an aggregate: the most initializers T{...} accepts (each `Any`
+// converts to any member type, so a member is never split by brace elision).
+struct Any {
+  template <class U>
+  operator U() const;
+};
+template <class T, class... A>
+consteval std::size_t field_count() {
+  if constexpr (requires { T{A{}..., Any{}}; }) {
+    return field_count<T, A..., Any>();
+  } else {
+    return sizeof...(A);
+  }
+}
+
 // Every field of PoseSpec, once. A field the solver reads goes through `f`; a field it does not
 // read is named in the comment at the end. Adding a field to PoseSpec (or to the structs it is
-// made of) changes a size below and stops the build here until the field is listed.
-static_assert(sizeof(score::StavePoint) == 24, "StavePoint changed: update visit_solve_fields");
-static_assert(sizeof(ExtremityState) == 88, "ExtremityState changed: update visit_solve_fields");
-static_assert(sizeof(CentreState) == 20, "CentreState changed: update visit_solve_fields");
-static_assert(sizeof(FeetState) == 12, "FeetState changed: update visit_solve_fields");
-static_assert(sizeof(Effort) == 12, "Effort changed: update visit_solve_fields");
-static_assert(sizeof(PoseSpec) == 632, "PoseSpec changed: update visit_solve_fields");
+// made of) changes a count below and stops the build here until the field is listed.
+static_assert(field_count<score::StavePoint>() == 3, "StavePoint changed: update visit_solve_fields");
+static_assert(field_count<ExtremityState>() == 11, "ExtremityState changed: update visit_solve_fields");
+static_assert(field_count<CentreState>() == 4, "CentreState changed: update visit_solve_fields");
+static_assert(field_count<FeetState>() == 3, "FeetState changed: update visit_solve_fields");
+static_assert(field_count<Effort>() == 3, "Effort changed: update visit_solve_fields");
+static_assert(field_count<PoseSpec>() == 19, "PoseSpec changed: update visit_solve_fields");
 
 template <class F>
 void visit_point(const score::StavePoint& p, F& f) {
@@ -36,6 +51,7 @@ void visit_solve_fields(const PoseSpec& s, F& f) {
     f(e.hand_contact);
     f(e.shape);
     f(e.palm_down);
+    f(e.elbow_deg);
     f(e.from_named_feet);
     f(e.bend.has_value());
     if (e.bend) visit_point(*e.bend, f);

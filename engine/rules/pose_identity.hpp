@@ -8,7 +8,7 @@
 //   lines themselves are not part of it.
 // - same_solve(a, b) == (solve_key(a) == solve_key(b)), and solve_hash(a) == solve_hash(b)
 //   whenever same_solve(a, b). All come from one field list (pose_identity.cpp), checked against
-//   the size of PoseSpec at compile time: a new field in PoseSpec does not build until it is
+//   the field counts of PoseSpec at compile time: a new field in PoseSpec does not build until it is
 //   listed as read by the solver or as not read.
 // - supporting_feet(spec) is the one reading of which feet bear weight, used by the rules'
 //   plan_feet and by motion.

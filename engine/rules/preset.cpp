@@ -9,48 +9,65 @@ using score::StavePoint;
 
 constexpr std::size_t idx(ArmPosition p) { return static_cast<std::size_t>(p); }
 
-ArmTarget rounded(double h, double w, Depth d, float palm_down = 0.0f) {
-  return {StavePoint{h, w, d}, ArmShape::rounded, palm_down};
+ArmTarget rounded(double h, double w, Depth d, float elbow_deg, float palm_down = 0.0f) {
+  return {StavePoint{h, w, d}, ArmShape::rounded, palm_down, elbow_deg};
 }
 ArmTarget straight(double h, double w, Depth d) {
-  return {StavePoint{h, w, d}, ArmShape::straight, 1.0f};
+  return {StavePoint{h, w, d}, ArmShape::straight, 1.0f, 0.0f};
 }
+
+// The elbow of each rounded position (degrees): one angle cannot serve them all on an arm of
+// 30 + 24 cm with an 18 cm hand. En avant needs about 115° or rounder (100-104° here) to hold the hands at the lower ribs
+// 18-32 cm in front of the body, en haut about 135° or rounder (121-123° here, so the forearms lean in 30° and the fingers
+// meet) to frame the head, while bras bas, first and
+// second sit well at 150-165° (the project's own measurements on the default dancer, issue 13).
+struct Elbows {
+  float bas, first, avant, haut, second, demi;
+};
 
 // Stave values were chosen on the default dancer (stave 3 = waist 1.05 m, 4 = shoulder 1.38 m,
 // 5 = head top 1.68 m; an arm's lateral reach 0.71 m) so the wrists land where The Manual
 // (Beaumont & Idzikowski) places them; they scale with any avatar because they are stave values.
-void fill_cecchetti_arms(Preset& p) {
+// third: the side arm in fifth en avant, the other in demi-seconde; fourth en avant / en haut:
+// the side arm in fifth en avant / en haut, the other in second; arabesques: straight arms, palms
+// down.
+void fill_combined_arms(Preset& p) {
   auto& a = p.arms;
-  // fifth en bas: hands low, a little in front of the thighs; the wrists at shoulder width so
-  // the curved hands end a few centimetres apart (seed §5.3 g: the paper's were too close)
-  a[idx(ArmPosition::fifth_en_bas)] = {rounded(2.7, 0.23, Depth::front),
-                                       rounded(2.7, 0.23, Depth::front)};
-  // first: hands at the sides, finger-tips near the outside of the thighs
-  a[idx(ArmPosition::first)] = {rounded(2.68, 0.38, Depth::front),
-                                rounded(2.68, 0.38, Depth::front)};
-  // fifth en avant: rounded in front at the height of the lower ribs
-  a[idx(ArmPosition::fifth_en_avant)] = {rounded(3.3, 0.24, Depth::front),
-                                         rounded(3.3, 0.24, Depth::front)};
-  // fifth en haut: above and a little in front of the head, seen without raising the eyes
-  a[idx(ArmPosition::fifth_en_haut)] = {rounded(5.6, 0.23, Depth::front),
-                                        rounded(5.6, 0.23, Depth::front)};
-  // second: sloping down to the side, never past the shoulder line, hands in the line of sight
-  const ArmTarget second = rounded(3.5, 0.85, Depth::front, 0.4f);
-  a[idx(ArmPosition::second)] = {second, second};
-  const ArmTarget demi = rounded(2.9, 0.63, Depth::front, 0.3f);
-  a[idx(ArmPosition::demi_seconde)] = {demi, demi};
-  // third: the side arm in fifth en avant, the other in demi-seconde
+  const ArmTarget second = a[idx(ArmPosition::second)][0];
+  const ArmTarget demi = a[idx(ArmPosition::demi_seconde)][0];
   a[idx(ArmPosition::third)] = {a[idx(ArmPosition::fifth_en_avant)][0], demi};
-  // fourth en avant / en haut: the side arm in fifth en avant / en haut, the other in second
   a[idx(ArmPosition::fourth_en_avant)] = {a[idx(ArmPosition::fifth_en_avant)][0], second};
   a[idx(ArmPosition::fourth_en_haut)] = {a[idx(ArmPosition::fifth_en_haut)][0], second};
-  // arabesques: straight arms, palms down
   a[idx(ArmPosition::first_arabesque)] = {straight(4.4, 0.14, Depth::front),
                                           straight(3.6, 0.93, Depth::behind)};
   a[idx(ArmPosition::second_arabesque)] = {straight(4.25, 0.07, Depth::front),
                                            straight(3.6, 0.70, Depth::behind)};
   a[idx(ArmPosition::third_arabesque)] = {straight(4.55, 0.17, Depth::front),
                                           straight(4.0, 0.21, Depth::front)};
+}
+
+void fill_arms(Preset& p, const Elbows& e) {
+  auto& a = p.arms;
+  // fifth en bas: an oval low in front of the thighs, the hands a little away from them; the
+  // wrists at shoulder width so the curved hands end a few centimetres apart (seed §5.3 g)
+  a[idx(ArmPosition::fifth_en_bas)] = {rounded(2.7, 0.23, Depth::front, e.bas),
+                                       rounded(2.7, 0.23, Depth::front, e.bas)};
+  // first: hands at the sides, finger-tips near the outside of the thighs
+  a[idx(ArmPosition::first)] = {rounded(2.68, 0.38, Depth::front, e.first),
+                                rounded(2.68, 0.38, Depth::front, e.first)};
+  // fifth en avant: rounded in front at the height of the lower ribs
+  a[idx(ArmPosition::fifth_en_avant)] = {rounded(3.42, 0.28, Depth::front, e.avant),
+                                         rounded(3.42, 0.28, Depth::front, e.avant)};
+  // fifth en haut: above and a little in front of the head, seen without raising the eyes
+  a[idx(ArmPosition::fifth_en_haut)] = {rounded(5.6, 0.28, Depth::front, e.haut),
+                                        rounded(5.6, 0.28, Depth::front, e.haut)};
+  // second: a little in front of the shoulder line, sloping gently down, hands in the line of
+  // sight
+  const ArmTarget second = rounded(3.55, 0.92, Depth::front, e.second, 0.4f);
+  a[idx(ArmPosition::second)] = {second, second};
+  const ArmTarget demi = rounded(2.9, 0.63, Depth::front, e.demi, 0.3f);
+  a[idx(ArmPosition::demi_seconde)] = {demi, demi};
+  fill_combined_arms(p);
 }
 
 Preset make_cecchetti() {
@@ -66,7 +83,7 @@ Preset make_cecchetti() {
   p.hand.thumb_opposition = 30;
   p.hand.thumb_proximal = -20;
   p.hand.thumb_distal = -20;
-  fill_cecchetti_arms(p);
+  fill_arms(p, {155.0f, 155.0f, 102.0f, 123.0f, 156.0f, 158.0f});
   return p;
 }
 
@@ -79,15 +96,13 @@ Preset make_vaganova() {
   // second a little higher, just below the shoulder.
   p.rounded_deg = 160.0f;
   p.turnout_deg = 90.0f;
+  fill_arms(p, {157.0f, 160.0f, 104.0f, 123.0f, 162.0f, 160.0f});
   auto& a = p.arms;
-  a[idx(ArmPosition::fifth_en_avant)] = {rounded(3.2, 0.24, Depth::front),
-                                         rounded(3.2, 0.24, Depth::front)};
-  const ArmTarget second = rounded(3.7, 0.88, Depth::front, 0.4f);
+  a[idx(ArmPosition::fifth_en_avant)] = {rounded(3.32, 0.28, Depth::front, 104.0f),
+                                         rounded(3.32, 0.28, Depth::front, 104.0f)};
+  const ArmTarget second = rounded(3.7, 0.95, Depth::front, 162.0f, 0.4f);
   a[idx(ArmPosition::second)] = {second, second};
-  a[idx(ArmPosition::third)] = {a[idx(ArmPosition::fifth_en_avant)][0],
-                                a[idx(ArmPosition::demi_seconde)][0]};
-  a[idx(ArmPosition::fourth_en_avant)] = {a[idx(ArmPosition::fifth_en_avant)][0], second};
-  a[idx(ArmPosition::fourth_en_haut)] = {a[idx(ArmPosition::fifth_en_haut)][0], second};
+  fill_combined_arms(p);
   p.hand.flex = {{{-8, -10, -6}, {-20, -22, -10}, {-22, -22, -10}, {-12, -15, -8}}};
   p.hand.thumb_opposition = 35;
   return p;
@@ -101,14 +116,13 @@ Preset make_rad() {
   // forced 90°, so the default is 80°; demi-bras lies between first and second.
   p.rounded_deg = 150.0f;
   p.turnout_deg = 80.0f;
+  fill_arms(p, {152.0f, 152.0f, 100.0f, 121.0f, 155.0f, 155.0f});
   auto& a = p.arms;
-  const ArmTarget second = rounded(3.6, 0.85, Depth::front, 0.4f);
+  const ArmTarget second = rounded(3.6, 0.92, Depth::front, 155.0f, 0.4f);
   a[idx(ArmPosition::second)] = {second, second};
-  const ArmTarget demi = rounded(3.1, 0.70, Depth::front, 0.6f);
+  const ArmTarget demi = rounded(3.1, 0.70, Depth::front, 155.0f, 0.6f);
   a[idx(ArmPosition::demi_seconde)] = {demi, demi};
-  a[idx(ArmPosition::third)] = {a[idx(ArmPosition::fifth_en_avant)][0], demi};
-  a[idx(ArmPosition::fourth_en_avant)] = {a[idx(ArmPosition::fifth_en_avant)][0], second};
-  a[idx(ArmPosition::fourth_en_haut)] = {a[idx(ArmPosition::fifth_en_haut)][0], second};
+  fill_combined_arms(p);
   return p;
 }
 

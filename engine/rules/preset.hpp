@@ -22,6 +22,7 @@ struct ArmTarget {
   score::StavePoint point;  // wrist position, as an extremity sign would write it
   ArmShape shape = ArmShape::rounded;
   float palm_down = 0.0f;   // 0: palm faces the inside of the arm's curve; 1: palm faces down
+  float elbow_deg = 0.0f;   // rounded: the elbow's angle in this position (0: Preset::rounded_deg)
 };
 
 // Finger flexions of the classical hand, degrees (negative curls towards the palm).
@@ -36,7 +37,9 @@ struct HandShape {
 struct Preset {
   score::Style style{};
   std::string_view name;
-  float rounded_deg = 154.0f;     // elbow angle of rounded arms (score `rounded` overrides)
+  float rounded_deg = 154.0f;     // elbow angle of rounded arms placed by a sign; the named
+                                  // positions have their own (ArmTarget::elbow_deg), shifted by a
+                                  // score's `rounded` by its difference from this
   float turnout_deg = 90.0f;      // per leg, from parallel (score `turnout` overrides)
   float hip_turnout_share = 0.75f;   // the rest: tibia and foot, below
   float tibia_turnout_share = 0.10f;
@@ -48,7 +51,8 @@ struct Preset {
   float grand_plie_knee_deg = 125.0f;  // heels rise (half way) except in second position
   float grand_plie_second_knee_deg = 90.0f;
   float demi_pointe_ankle_deg = 65.0f;  // plantar flexion on demi-pointe; toes take it back
-  float wrist_curve_share = 0.5f;       // wrist continues the arm's curve by this part of it
+  float wrist_curve_share = 0.45f;      // wrist continues the arm's curve by this part of it,
+  float wrist_curve_max_deg = 25.0f;    // at most this (a wrist that folds further breaks)
   float arabesque_wrist_lift_deg = 10.0f;  // the slight break of the wrist (seed §5.4 b)
   float pointed_ankle_deg = 70.0f;      // a pointed foot: 70 = in line with the shin (the solver
                                         // measures the line on the avatar's foot); more arches it

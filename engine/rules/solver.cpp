@@ -75,6 +75,18 @@ Solver::Solver(const skeleton::Skeleton& s, skeleton::Profile profile, const Set
   }
 }
 
+float Solver::elbow_deg(const ExtremityState& e) const {
+  const float deg = e.elbow_deg > 0.0f ? e.elbow_deg + (settings_.rounded_deg - preset_.rounded_deg)
+                                       : settings_.rounded_deg;
+  return std::clamp(deg, 90.0f, 180.0f);
+}
+
+float Solver::chord(float elbow_deg) const {
+  const float a = m_.left_arm.upper, b = m_.left_arm.lower;
+  const float interior = std::clamp(elbow_deg, 90.0f, 180.0f) * kDeg;
+  return std::sqrt(std::max(0.0f, a * a + b * b - 2 * a * b * std::cos(interior)));
+}
+
 bool Solver::is_error(const Warning& w) const {
   if (w.code != WarningCode::unreachable) return false;
   return w.value > kUnreachableErrorFraction * w.limit;

@@ -54,6 +54,11 @@ class Solver {
   const Preset& preset() const { return preset_; }
   const Settings& settings() const { return settings_; }
   float rounded_chord() const { return rounded_chord_; }
+  // The elbow angle of a rounded arm: its named position's, shifted by a score's `rounded`, or
+  // the settings' for an arm placed by a sign.
+  float elbow_deg(const ExtremityState& e) const;
+  // The shoulder-to-wrist distance of an arm with that elbow angle.
+  float chord(float elbow_deg) const;
   // Capsule radii of the legs' intersection check.
   const LegRadii& leg_radii() const { return radii_; }
   // The preset's classical hand as local rotations of the finger joints (identity elsewhere).

@@ -50,6 +50,14 @@ std::string describe(const Warning& w) {
                     "%s cannot stand where notated with the leg straight: %.0f mm short",
                     joint.c_str(), w.value * 1000.0);
       break;
+    case WarningCode::arabesque_arms:
+      std::snprintf(buf, sizeof buf,
+                    "a %s arabesque has the %s arm forward; with this supporting leg that is the "
+                    "%s arabesque's arms",
+                    w.value == 1.0f ? "first" : "second",
+                    w.value == 1.0f ? "other" : "supporting side's",
+                    w.value == 1.0f ? "second" : "first");
+      break;
   }
   return buf;
 }

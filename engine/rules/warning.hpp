@@ -23,6 +23,8 @@ enum class WarningCode : std::uint8_t {
   hands_too_close,     // hands closer than a classical fifth allows: value = distance (m)
   no_support,          // nothing on the floor and no elevation: the lowest foot was grounded
   support_unreachable, // a supporting foot could not reach the floor straight: value = gap (m)
+  arabesque_arms,      // a named arabesque's forward arm is on the wrong side of the supporting
+                       // leg (the other arabesque's arms): value = the arabesque (1, 2)
 };
 
 struct Warning {

@@ -346,6 +346,29 @@ float hand_path(const Motion& m, double t0, double t1, const EffortOverride& e, 
   return len;
 }
 
+// Space, as a viewer sees it (issue 13): indirect visibly different from direct. Teacher's
+// tolerance: the hand's path at least 8% longer and the hand at least 8 cm off the direct path
+// at its farthest, with both keys where they were.
+TEST(Effort, IndirectSpaceIsVisiblyDifferentFromDirect) {
+  const Compiled c = compile(kPortDeBras);
+  for (auto s : {skeleton::Side::right, skeleton::Side::left}) {
+    const float direct = hand_path(*c.motion, 0.0, 4.0, effort(0, 0, 1), s);
+    const float indirect = hand_path(*c.motion, 0.0, 4.0, effort(0, 0, -1), s);
+    EXPECT_GT(indirect / direct, 1.08f);
+    float deviation = 0.0f;
+    for (double t = 0.0; t <= 4.0; t += 1.0 / kFps)
+      deviation = std::max(deviation, glm::length(wrist(sample(*c.motion, t, effort(0, 0, -1)), s) -
+                                                  wrist(sample(*c.motion, t, effort(0, 0, 1)), s)));
+    EXPECT_GT(deviation, 0.08f);
+    RecordProperty("path_ratio", std::to_string(indirect / direct));
+    RecordProperty("peak_deviation_m", std::to_string(deviation));
+    for (double key : {0.0, 4.0})
+      EXPECT_LT(glm::length(wrist(sample(*c.motion, key, effort(0, 0, -1)), s) -
+                            wrist(sample(*c.motion, key, effort(0, 0, 1)), s)),
+                1e-4f);
+  }
+}
+
 // Space: indirect uses more of the space around the body (longer hand paths), the same keys.
 TEST(Effort, IndirectHandsTravelFurther) {
   const Compiled c = compile(kPortDeBras);

@@ -43,6 +43,7 @@ std::vector<Mutation> mutations() {
                  }, true});
     m.push_back({n + "shape", [e](PoseSpec& s) { s.ext[e].shape = ArmShape::straight; }, true});
     m.push_back({n + "palm_down", [e](PoseSpec& s) { s.ext[e].palm_down += 0.5f; }, true});
+    m.push_back({n + "elbow_deg", [e](PoseSpec& s) { s.ext[e].elbow_deg = 120.0f; }, true});
     m.push_back({n + "from_named_feet", [e](PoseSpec& s) {
                    s.ext[e].from_named_feet = !s.ext[e].from_named_feet;
                  }, true});

@@ -95,15 +95,20 @@ float foot_yaw(const WorldPose& w, skeleton::Side s) {
 
 // ---- arms ----
 
-TEST(Arms, RoundedArmsHoldThePresetElbowAngleAndTheElbowContinuesTheSlope) {
-  for (const char* pos : {"first", "second", "demi-seconde", "fifth-en-bas", "fifth-en-avant",
-                          "fifth-en-haut"}) {
+TEST(Arms, RoundedArmsHoldTheirPositionsElbowAngleAndTheElbowContinuesTheSlope) {
+  using score::ArmPosition;
+  const std::pair<const char*, ArmPosition> all[] = {
+      {"first", ArmPosition::first},           {"second", ArmPosition::second},
+      {"demi-seconde", ArmPosition::demi_seconde}, {"fifth-en-bas", ArmPosition::fifth_en_bas},
+      {"fifth-en-avant", ArmPosition::fifth_en_avant}, {"fifth-en-haut", ArmPosition::fifth_en_haut}};
+  for (const auto& [pos, id] : all) {
     SCOPED_TRACE(pos);
     const Solved s = one(std::string("  arms ") + pos + "\n");
     ASSERT_EQ(s.world.size(), 1u);
     const WorldPose& w = s.world[0];
+    const float want = preset(score::Style::cecchetti).arms[static_cast<std::size_t>(id)][0].elbow_deg;
     for (auto side : {skeleton::Side::left, skeleton::Side::right}) {
-      EXPECT_NEAR(elbow_angle(w, side), 154.0f, 0.5f);
+      EXPECT_NEAR(elbow_angle(w, side), want, 0.5f);
       // the elbow leaves the shoulder-wrist line horizontally: neither dropped nor raised
       const auto a = skeleton::arm(side);
       const glm::vec3 sh = P(w, a.upper), wr = P(w, a.hand), el = P(w, a.lower);
@@ -129,10 +134,12 @@ TEST(Arms, TheFifthsThreeDerivativesRiseFromBelowTheWaistToAboveTheHead) {
     EXPECT_GT(P(avant, h).z, 0.3f);
     EXPECT_GT(P(haut, h).z, 0.05f);
   }
-  // both arms at shoulder width or less in front: hands within the shoulders
+  // both arms at shoulder width or less in front: the hands (knuckles) within the shoulders
+  // (the rounder arms of en avant and en haut put the wrists a little outside, the hands curving
+  // in)
   for (const auto& w : {bas, avant, haut}) {
-    EXPECT_LT(std::abs(P(w, J::leftHand).x), std::abs(P(w, J::leftUpperArm).x) + 0.01f);
-    EXPECT_GT(P(w, J::leftHand).x, 0.0f);  // not crossed
+    EXPECT_LT(std::abs(P(w, J::leftMiddleProximal).x), std::abs(P(w, J::leftUpperArm).x) + 0.01f);
+    EXPECT_GT(P(w, J::leftMiddleProximal).x, 0.0f);  // not crossed
   }
 }
 
@@ -597,8 +604,10 @@ TEST(Presets, VaganovaAndRadDifferFromCecchetti) {
   const auto c = one("  arms second\n  feet first\n", "style cecchetti\n").world.at(0);
   const auto v = one("  arms second\n  feet first\n", "style vaganova\n").world.at(0);
   const auto r = one("  arms second\n  feet first\n", "style rad\n").world.at(0);
-  EXPECT_NEAR(elbow_angle(v, skeleton::Side::left), 160.0f, 0.5f);
-  EXPECT_NEAR(elbow_angle(r, skeleton::Side::left), 150.0f, 0.5f);
+  // second: Vaganova's longer line, RAD's rounder arm
+  EXPECT_NEAR(elbow_angle(c, skeleton::Side::left), 156.0f, 0.5f);
+  EXPECT_NEAR(elbow_angle(v, skeleton::Side::left), 162.0f, 0.5f);
+  EXPECT_NEAR(elbow_angle(r, skeleton::Side::left), 155.0f, 0.5f);
   EXPECT_NEAR(foot_yaw(r, skeleton::Side::left), 80.0f, 1.0f);
   EXPECT_NEAR(foot_yaw(c, skeleton::Side::left), 90.0f, 1.0f);
   // Vaganova's `first` is Cecchetti's fifth en avant
