@@ -21,6 +21,7 @@ std::string_view code_name(rules::WarningCode c) {
     case W::hands_too_close: return "hands_too_close";
     case W::no_support: return "no_support";
     case W::support_unreachable: return "support_unreachable";
+    case W::arabesque_arms: return "arabesque_arms";
   }
   return "unknown";
 }

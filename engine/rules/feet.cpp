@@ -93,7 +93,7 @@ glm::vec3 support_ankle(const Ctx& c, Side s, const FootPlan& p, float* ankle_pi
   glm::vec3 ankle;
   switch (p.contact) {
     case FootContact::demi_pointe:
-      deg = p.pitch_deg >= 0.0f ? p.pitch_deg : c.S.preset().demi_pointe_ankle_deg;
+      deg = p.pitch_deg >= 0.0f ? p.pitch_deg : c.S.demi_pointe_pitch_deg();
       ankle = p.anchor - pitch(p.dir, deg) * (r * g.ball);
       break;
     case FootContact::pointe: {
@@ -166,7 +166,7 @@ void plan_feet(Ctx& c, FootPlans& plans) {
                p.contact == FootContact::flat) {
       // heels rise half way in grand plié, except in second
       p.contact = FootContact::demi_pointe;
-      p.pitch_deg = 0.5f * c.S.preset().demi_pointe_ankle_deg;
+      p.pitch_deg = 0.5f * c.S.demi_pointe_pitch_deg();
     }
     if (p.contact == FootContact::demi_pointe || p.contact == FootContact::pointe) {
       // rising, the dancer stays over her feet: the ankle keeps its place, the ball (or the
@@ -178,7 +178,7 @@ void plan_feet(Ctx& c, FootPlans& plans) {
       if (p.contact == FootContact::pointe) {
         p.anchor = glm::vec3(ankle.x, 0.0f, ankle.z);
       } else {
-        const float deg = p.pitch_deg >= 0.0f ? p.pitch_deg : c.S.preset().demi_pointe_ankle_deg;
+        const float deg = p.pitch_deg >= 0.0f ? p.pitch_deg : c.S.demi_pointe_pitch_deg();
         const glm::vec3 pitched = pitch(p.dir, deg) * flat_ball;
         p.anchor = glm::vec3(ankle.x + pitched.x, p.anchor.y, ankle.z + pitched.z);
       }

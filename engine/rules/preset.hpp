@@ -50,7 +50,10 @@ struct Preset {
   float demi_plie_knee_deg = 60.0f;     // at most; less where the heels would leave the floor
   float grand_plie_knee_deg = 125.0f;  // heels rise (half way) except in second position
   float grand_plie_second_knee_deg = 90.0f;
-  float demi_pointe_ankle_deg = 65.0f;  // plantar flexion on demi-pointe; toes take it back
+  float demi_pointe_foot_deg = 66.0f;   // demi-pointe: the foot (ankle to ball) this steep from
+                                        // the floor (a demi-pointe is 50-70°); the toes stay flat.
+                                        // Below 66° a sudden pirouette's take-off breaks motion's
+                                        // continuity bound (the raised knee's floor-dip re-solve)
   float wrist_curve_share = 0.45f;      // wrist continues the arm's curve by this part of it,
   float wrist_curve_max_deg = 25.0f;    // at most this (a wrist that folds further breaks)
   float arabesque_wrist_lift_deg = 10.0f;  // the slight break of the wrist (seed §5.4 b)

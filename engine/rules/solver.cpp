@@ -30,8 +30,10 @@ Solver::Solver(const skeleton::Skeleton& s, skeleton::Profile profile, const Set
   // a pointed foot continues the shin: the ankle-to-ball line turned down to vertical
   {
     const glm::vec3 ball = s.offset[I(J::leftToes)];
-    pointed_ankle_deg_ = 90.0f - std::atan2(-ball.y, std::hypot(ball.x, ball.z)) / kDeg +
-                         (preset_.pointed_ankle_deg - 70.0f);
+    const float ball_below_deg = std::atan2(-ball.y, std::hypot(ball.x, ball.z)) / kDeg;
+    pointed_ankle_deg_ = 90.0f - ball_below_deg + (preset_.pointed_ankle_deg - 70.0f);
+    // standing flat the ankle-to-ball line already slopes down by ball_below_deg
+    demi_pointe_pitch_deg_ = std::max(0.0f, preset_.demi_pointe_foot_deg - ball_below_deg);
   }
   hand_.fill(glm::quat(1, 0, 0, 0));
   // the classical hand of the preset, as local finger rotations (constant per solver)

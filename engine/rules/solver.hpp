@@ -65,6 +65,8 @@ class Solver {
   const std::array<glm::quat, skeleton::kJointCount>& hand_pose() const { return hand_; }
   // Ankle plantar flexion of a pointed foot: in line with the shin on this skeleton's foot.
   float pointed_ankle_deg() const { return pointed_ankle_deg_; }
+  // The ankle's pitch on demi-pointe that puts this skeleton's foot at the preset's angle.
+  float demi_pointe_pitch_deg() const { return demi_pointe_pitch_deg_; }
 
   // An unreachable point is an error (not only a warning) when it misses by more than this
   // fraction of the limb's reach: the score then asks for a position no dancer can take.
@@ -89,6 +91,7 @@ class Solver {
   LegRadii radii_;
   std::array<glm::quat, skeleton::kJointCount> hand_{};
   float pointed_ankle_deg_ = 70.0f;
+  float demi_pointe_pitch_deg_ = 40.0f;
   std::array<float, 10> named_gap_{};  // [FeetPosition * 2 + (front == left)]
 };
 

@@ -301,7 +301,7 @@ TEST(Arms, BrasBasIsAnOvalALittleAwayFromTheThighs) {
 
 // ---- the feet ----
 
-TEST(Feet, DISABLED_DemiPointeLiftsTheFootFiftyToSeventyDegreesPointeNearlyVertical) {
+TEST(Feet, DemiPointeLiftsTheFootFiftyToSeventyDegreesPointeNearlyVertical) {
   for (auto st : kStyles) {
     SCOPED_TRACE(style_name(st));
     const WorldPose demi = one("  feet first\n  releve demi\n", st);
