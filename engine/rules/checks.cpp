@@ -97,6 +97,24 @@ void resolve_limits(Ctx& c, KeyPose& out) {
   out.root = c.w.root;
 }
 
+// A first arabesque has the supporting leg's arm forward, a second the other one (The Manual:
+// the second's arms are the first's reversed). A score that names one with the other's arms is
+// told so; the pose is solved as notated.
+void check_arabesque_arms(Ctx& c, const FootPlans& plans) {
+  const auto& arms = c.spec.arms;
+  if (!arms || (arms->position != score::ArmPosition::first_arabesque &&
+                arms->position != score::ArmPosition::second_arabesque))
+    return;
+  if (plans[0].support == plans[1].support) return;  // no single supporting leg
+  const score::Side support = plans[0].support ? score::Side::right : score::Side::left;
+  const bool first = arms->position == score::ArmPosition::first_arabesque;
+  const bool forward_on_support = arms->side == support;
+  if (forward_on_support == first) return;
+  c.warn.add({WarningCode::arabesque_arms, arms->pos,
+              arms->side == score::Side::left ? J::leftHand : J::rightHand, first ? 1.0f : 2.0f,
+              0.0f});
+}
+
 // airborne: the lowest point of the feet at the notated elevation; otherwise nothing below the
 // floor: a raised foot that dips is turned up to skim it, else the whole dancer is lifted
 void keep_above_floor(Ctx& c, const FootPlans& plans, KeyPose& out) {

@@ -33,7 +33,8 @@ static_assert(field_count<ExtremityState>() == 11, "ExtremityState changed: upda
 static_assert(field_count<CentreState>() == 4, "CentreState changed: update visit_solve_fields");
 static_assert(field_count<FeetState>() == 3, "FeetState changed: update visit_solve_fields");
 static_assert(field_count<Effort>() == 3, "Effort changed: update visit_solve_fields");
-static_assert(field_count<PoseSpec>() == 19, "PoseSpec changed: update visit_solve_fields");
+static_assert(field_count<NamedArms>() == 3, "NamedArms changed: update visit_solve_fields");
+static_assert(field_count<PoseSpec>() == 20, "PoseSpec changed: update visit_solve_fields");
 
 template <class F>
 void visit_point(const score::StavePoint& p, F& f) {
@@ -61,6 +62,11 @@ void visit_solve_fields(const PoseSpec& s, F& f) {
   if (s.feet) {
     f(s.feet->position);
     f(s.feet->front);
+  }
+  f(s.arms.has_value());
+  if (s.arms) {
+    f(s.arms->position);
+    f(s.arms->side);
   }
   for (const CentreState* c : {&s.head, &s.body, &s.pelvis}) {
     f(c->turn);
@@ -120,7 +126,8 @@ std::array<score::SourcePos, kSpecPositions> source_positions(const PoseSpec& s)
   p[13] = s.elevation_pos;
   p[14] = s.feet ? s.feet->pos : score::SourcePos{};
   p[15] = s.frame_pos;
-  p[16] = score::SourcePos{};  // no statement: a correction of the preset's own rule
+  p[16] = s.arms ? s.arms->pos : score::SourcePos{};
+  p[17] = score::SourcePos{};  // no statement: a correction of the preset's own rule
   return p;
 }
 

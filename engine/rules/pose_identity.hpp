@@ -40,7 +40,7 @@ std::size_t solve_hash(const PoseSpec& s);
 
 // Every statement position a spec carries, in a fixed order: a warning of one spec names one of
 // these, and the same index of a same_solve spec names the line it maps to.
-inline constexpr std::size_t kSpecPositions = 17;
+inline constexpr std::size_t kSpecPositions = 18;
 std::array<score::SourcePos, kSpecPositions> source_positions(const PoseSpec& s);
 
 // A stave point at the floor line (H = 1, within float noise of the parser's doubles).

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <type_traits>
+#include <variant>
 
 namespace engine::rules {
 namespace {
@@ -31,6 +32,7 @@ void set_arms(PoseSpec& spec, const score::ArmsSign& a, const Preset& p) {
     e.elbow_deg = t.elbow_deg;
     e.pos = a.pos;
   }
+  spec.arms = NamedArms{a.position, side, a.pos};
 }
 
 void set_feet(PoseSpec& spec, const score::FeetSign& f) {
@@ -105,6 +107,9 @@ PoseSpec apply_frame(const PoseSpec& previous, const score::Frame& f, const Pres
               s.foot_contact = e.foot_contact;
               s.hand_contact = e.hand_contact;
               s.pos = e.pos;  // an explicit foot sign ends the named position for that foot
+              // and a hand sign the named arm position
+              if (e.which == Extremity::right_hand || e.which == Extremity::left_hand)
+                spec.arms.reset();
             },
             [&](const score::BendSign& b) {
               const Extremity e = static_cast<Extremity>(static_cast<std::uint8_t>(b.which));
@@ -168,9 +173,23 @@ PoseSpec apply_frame(const PoseSpec& previous, const score::Frame& f, const Pres
   return spec;
 }
 
+float default_location_x(std::size_t dancer, std::size_t dancers) {
+  return (static_cast<float>(dancer) - 0.5f * static_cast<float>(dancers - 1)) * kDefaultSpacingM;
+}
+
 std::vector<std::vector<KeyFrameSpec>> accumulate(const score::Score& s, const Preset& p) {
   std::vector<std::vector<KeyFrameSpec>> out(s.header.dancers.size());
   std::vector<PoseSpec> current(s.header.dancers.size(), rest_spec(p));
+  // dancers whose score never places them stand apart along the front line, in the order the
+  // header declares them (from the dancer's right, stage left, to her left)
+  std::vector<bool> placed(s.header.dancers.size(), false);
+  for (const score::Frame& f : s.frames)
+    for (const score::Statement& st : f.statements)
+      if (std::holds_alternative<score::LocationSign>(st))
+        for (std::size_t d = 0; d < s.header.dancers.size(); ++d)
+          if (s.header.dancers[d].id == f.dancer) placed[d] = true;
+  for (std::size_t d = 0; d < current.size(); ++d)
+    if (!placed[d]) current[d].location_x = default_location_x(d, current.size());
   for (const score::Frame& f : s.frames) {
     std::size_t d = 0;
     while (d < s.header.dancers.size() && s.header.dancers[d].id != f.dancer) ++d;

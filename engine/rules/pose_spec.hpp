@@ -49,6 +49,13 @@ struct FeetState {
   score::SourcePos pos;
 };
 
+// The named arm position in force (until a hand is placed by a sign).
+struct NamedArms {
+  score::ArmPosition position{};
+  score::Side side = score::Side::right;  // the position's side: the arm in fifth, the forward arm
+  score::SourcePos pos;
+};
+
 struct Effort {
   float weight = 0.0f, time = 0.0f, space = 0.0f;  // each -1..1 (score-format.md)
 };
@@ -56,6 +63,7 @@ struct Effort {
 struct PoseSpec {
   std::array<ExtremityState, 4> ext{};  // right-hand, left-hand, right-foot, left-foot
   std::optional<FeetState> feet;        // the named feet position in force, if any
+  std::optional<NamedArms> arms;        // the named arm position in force, if any
   CentreState head, body, pelvis;
   std::optional<score::PlieDepth> plie;
   score::SourcePos plie_pos;
@@ -92,6 +100,12 @@ struct KeyFrameSpec {
   const score::Frame* frame = nullptr;  // into the Score it was made from
   PoseSpec spec;
 };
+
+// Dancers whose score has no `location` at all are not left on one spot: dancer i of n stands at
+// x = (i - (n - 1) / 2) x kDefaultSpacingM on the front line (one dancer stays at the centre).
+// Two dancers with their arms in second span about 1.6 m; 2 m leaves a little air between them.
+inline constexpr float kDefaultSpacingM = 2.0f;
+float default_location_x(std::size_t dancer, std::size_t dancers);
 
 // Every dancer's key poses in time order: result[i] belongs to header.dancers[i].
 std::vector<std::vector<KeyFrameSpec>> accumulate(const score::Score& s, const Preset& p);

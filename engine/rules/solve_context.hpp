@@ -161,6 +161,8 @@ void open_hands(Ctx& c);
 // ---- checks.cpp ----
 // Step 10: locals from the wanted world rotations, clamped into the joints' ranges.
 void resolve_limits(Ctx& c, KeyPose& out);
+// The check of a named arabesque's arms against the supporting leg.
+void check_arabesque_arms(Ctx& c, const FootPlans& plans);
 // Step 11: nothing below the floor; with elevation, the feet's lowest point at its height.
 void keep_above_floor(Ctx& c, const FootPlans& plans, KeyPose& out);
 

@@ -118,6 +118,7 @@ float Solver::solve_impl(const PoseSpec& spec, KeyPose& out) const {
   const float feet_moved = separate_legs(c, plans); // 6. the fifth's legs
   solve_arms(c);                                    // 7, 8. arms, the classical hand
   open_hands(c);                                    // 9. hands in fifth
+  check_arabesque_arms(c, plans);                   // 9b. a named arabesque's arms
   resolve_limits(c, out);                           // 10. limits
   keep_above_floor(c, plans, out);                  // 11. the floor
   return feet_moved;

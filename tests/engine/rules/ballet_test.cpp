@@ -6,6 +6,8 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <fstream>
+#include <sstream>
 #include <string>
 
 #include "engine/rules/solver.hpp"
@@ -357,17 +359,28 @@ TEST(Arabesque, TheChestLiftsAndTheUpperBackArches) {
   }
 }
 
-TEST(Arabesque, DISABLED_InTheSecondArabesqueTheHeadTurnsToTheAudience) {
-  const Solved s = solve_text(
-      "bmn 1\nbar 1\nframe at 1\n" + arabesque("second-arabesque right") +
-      "  head turn right 0.4, tilt right 0.2\n");
-  const WorldPose& w = s.world.at(0).at(0);
-  const glm::vec3 face = w.rot[I(J::head)] * glm::vec3(0, 0, 1);
-  // teacher: the face visibly to the audience (+Z): within 45° of it, not in profile (90°)
-  EXPECT_LT(angle_deg(glm::vec3(face.x, 0, face.z), glm::vec3(0, 0, 1)), 45.0f);
+// The bundled score's second arabesque (scores/04-arabesques.bmn, bars 4-5), in profile facing
+// the dancer's left wall.
+TEST(Arabesque, InTheSecondArabesqueTheHeadTurnsToTheAudience) {
+  std::ifstream in("scores/04-arabesques.bmn");
+  ASSERT_TRUE(in) << "tests run from the repository root";
+  std::stringstream text;
+  text << in.rdbuf();
+  const Solved s = solve_text(text.str());
+  int seen = 0;
+  for (std::size_t k = 0; k < s.keys.at(0).size(); ++k) {
+    const score::Frame& f = *s.keys[0][k].frame;
+    if (!((f.bar == 4 && f.count == 3.0) || (f.bar == 5 && f.count == 1.0))) continue;
+    ++seen;
+    const WorldPose& w = s.world[0][k];
+    const glm::vec3 face = w.rot[I(J::head)] * glm::vec3(0, 0, 1);
+    // teacher: the face visibly to the audience (+Z): within 45° of it, not in profile (90°)
+    EXPECT_LT(angle_deg(glm::vec3(face.x, 0, face.z), glm::vec3(0, 0, 1)), 45.0f) << f.bar;
+  }
+  EXPECT_EQ(seen, 2);
 }
 
-TEST(Arabesque, DISABLED_CheckWarnsWhenTheForwardArmContradictsTheNamedArabesque) {
+TEST(Arabesque, CheckWarnsWhenTheForwardArmContradictsTheNamedArabesque) {
   // standing on the left leg: a first arabesque has the left arm forward, a second the right
   auto warned = [](const std::string& arms) {
     const Solved s = solve_text("bmn 1\nbar 1\nframe at 1\n" + arabesque(arms.c_str()));
@@ -383,7 +396,7 @@ TEST(Arabesque, DISABLED_CheckWarnsWhenTheForwardArmContradictsTheNamedArabesque
 
 // ---- duets ----
 
-TEST(Duet, DISABLED_DancersWithoutALocationArePlacedApart) {
+TEST(Duet, DancersWithoutALocationArePlacedApart) {
   const Solved s = solve_text(
       "bmn 1\ndancer A \"One\"\ndancer B \"Two\"\nbar 1\nframe A at 1\n  arms second\n"
       "frame B at 1\n  arms second\n");
@@ -391,6 +404,13 @@ TEST(Duet, DISABLED_DancersWithoutALocationArePlacedApart) {
   const glm::vec3 a = P(s.world[0][0], J::hips), b = P(s.world[1][0], J::hips);
   // two dancers with arms in second need about 1.6 m: more than their two arm spans touching
   EXPECT_GT(glm::length(a - b), 1.6f);
+  // a score that places its dancers is obeyed, and a single dancer stays at the centre
+  const Solved placed = solve_text(
+      "bmn 1\ndancer A \"One\"\ndancer B \"Two\"\nbar 1\nframe A at 1\n  location 0.3 0\n"
+      "frame B at 1\n  location -0.3 0\n");
+  EXPECT_NEAR(P(placed.world[0][0], J::hips).x, 0.3f, 1e-4f);
+  const Solved solo = solve_text("bmn 1\nbar 1\nframe at 1\n  arms second\n");
+  EXPECT_NEAR(P(solo.world[0][0], J::hips).x, 0.0f, 1e-4f);
 }
 
 }  // namespace

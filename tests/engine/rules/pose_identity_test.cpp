@@ -71,6 +71,10 @@ std::vector<Mutation> mutations() {
     m.push_back({std::string(c) + ".bend", [pick](PoseSpec& s) { pick(s).bend += 0.3f; }, true});
     m.push_back({std::string(c) + ".pos", [pick](PoseSpec& s) { pick(s).pos = {980, 1}; }, true});
   }
+  m.push_back({"arms (none)", [](PoseSpec& s) { s.arms.reset(); }, true});
+  m.push_back({"arms.position", [](PoseSpec& s) { s.arms->position = score::ArmPosition::second; }, true});
+  m.push_back({"arms.side", [](PoseSpec& s) { s.arms->side = score::Side::left; }, true});
+  m.push_back({"arms.pos", [](PoseSpec& s) { s.arms->pos = s.frame_pos; }, true});
   m.push_back({"plie", [](PoseSpec& s) { s.plie = score::PlieDepth::demi; }, true});
   m.push_back({"plie_pos", [](PoseSpec& s) { s.plie_pos = {981, 1}; }, true});
   m.push_back({"releve", [](PoseSpec& s) { s.releve = score::ReleveHeight::demi; }, true});
