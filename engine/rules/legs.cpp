@@ -13,7 +13,14 @@ glm::vec3 turn_out(const glm::vec3& patella, const glm::vec3& up_leg, Side s, fl
   return axis_angle(up_leg, side_sign(s) * deg * kDeg) * patella;
 }
 
-void solve_leg(Ctx& c, Side s, FootPlan& p, float airborne_lift) {
+// A raised leg placed by a rule rather than by its sign: the ankle and the knee's direction.
+struct LegOverride {
+  glm::vec3 ankle{0.0f};
+  glm::vec3 knee_dir{0.0f};  // world, where the knee goes from the hip-ankle line
+};
+
+void solve_leg(Ctx& c, Side s, FootPlan& p, float airborne_lift,
+               const LegOverride* ov = nullptr) {
   const auto lj = skeleton::leg(s);
   const auto& lm = c.m.leg(s);
   const ExtremityState& e = c.spec.ext[ext_index(foot_ext(s))];
@@ -37,6 +44,8 @@ void solve_leg(Ctx& c, Side s, FootPlan& p, float airborne_lift) {
     const float dh = std::hypot(hip.x - a.x, hip.z - a.z);
     const float l = lm.reach();
     ankle = glm::vec3(a.x, hip.y - std::sqrt(std::max(0.0f, l * l - dh * dh)), a.z);
+  } else if (ov) {
+    ankle = ov->ankle;
   } else {
     // raised or touching foot: Eq. 1-3 about the hip, in the dancer's upright frame
     const glm::vec3 c_rest = c.rest[I(lj.upper)];
@@ -83,8 +92,9 @@ void solve_leg(Ctx& c, Side s, FootPlan& p, float airborne_lift) {
     patella = w.F * (shortest_arc(rest_dir, local_dir) * kFront);
     patella = perpendicular(turn_out(patella, -leg_dir, s, hip_turn), leg_dir, w.F * kFront);
   }
+  if (ov) patella = perpendicular(ov->knee_dir, leg_dir, patella);
   glm::vec3 knee;
-  if (e.bend) {
+  if (e.bend && !ov) {
     const glm::vec3 c_rest = c.rest[I(lj.upper)];
     glm::vec3 off;
     const float sf = stave_offset(*e.bend, stave_y(c.m, e.bend->height),
@@ -224,10 +234,59 @@ float leg_overlap(const std::array<std::array<glm::vec3, 3>, 2>& leg, const LegR
   return worst;
 }
 
+// Retiré and passé: a raised foot notated near the centre line at about the supporting knee's
+// height (stave 1.7-2.9, |W| <= 0.25), the other foot standing. The rule places the pointed toe
+// against the supporting knee, on the notated side (front, level: the side, behind), and opens
+// the working knee to the side with the turnout, a little in front of the hips' line; the
+// notated knee sign gives way to it.
+bool is_retire(const Ctx& c, Side s, const FootPlans& plans) {
+  const std::size_t k = s == Side::right ? 0 : 1;
+  const ExtremityState& e = c.spec.ext[ext_index(foot_ext(s))];
+  return !c.airborne && !plans[k].support && plans[1 - k].support &&
+         e.foot_contact != FootContact::touch && e.point.height >= kRetireLowH &&
+         e.point.height <= kRetireHighH && std::abs(e.point.width) <= kRetireMaxW;
+}
+
+// The pointed foot's toe tips for the leg as solved into Work.
+glm::vec3 toe_tip(const Ctx& c, Side s) {
+  const auto lj = skeleton::leg(s);
+  const glm::vec3 ankle = c.w.leg[s == Side::right ? 0 : 1][2];
+  const glm::quat foot = c.w.want[I(lj.lower)] * c.w.local[I(lj.foot)];
+  const glm::quat toes = foot * c.w.local[I(lj.toes)];
+  return ankle + foot * c.sk.offset[I(lj.toes)] + toes * c.sk.tip[I(lj.toes)];
+}
+
+void solve_retire(Ctx& c, Side s, FootPlans& plans) {
+  const std::size_t k = s == Side::right ? 0 : 1;
+  const ExtremityState& e = c.spec.ext[ext_index(foot_ext(s))];
+  const glm::vec3 knee = c.w.leg[1 - k][1];  // the supporting knee, solved first
+  const glm::vec3 front = c.w.F * kFront;
+  const glm::vec3 outward = c.w.F * (side_sign(s) * kLeft);
+  const float touch = c.S.leg_radii().knee + kToeHalfThickness;
+  glm::vec3 target = knee;
+  if (e.point.depth == Depth::front) target += front * touch;
+  if (e.point.depth == Depth::behind) target -= front * touch;
+  if (e.point.depth == Depth::level) target += outward * touch;
+  // the knee to the side with the turnout, a little in front of the hips' line
+  const float forward_deg = (90.0f - c.turnout) + kRetireKneeForwardDeg;
+  LegOverride ov;
+  ov.knee_dir = axis_angle(c.w.F * kUp, -side_sign(s) * forward_deg * kDeg) * outward;
+  const glm::vec3 hip = torso_pos(c, skeleton::leg(s).upper);
+  ov.ankle = target - glm::normalize(target - hip) * 0.1f;
+  for (int it = 0; it < kRetireIterations; ++it) {
+    solve_leg(c, s, plans[k], 0.0f, &ov);
+    ov.ankle += target - toe_tip(c, s);
+  }
+  solve_leg(c, s, plans[k], 0.0f, &ov);
+}
+
 }  // namespace
 
 void solve_legs(Ctx& c, FootPlans& plans) {
-  for (int k = 0; k < 2; ++k) solve_leg(c, kSides[k], plans[k], c.airborne ? 1.0f : 0.0f);
+  for (int k = 0; k < 2; ++k)
+    if (!is_retire(c, kSides[k], plans)) solve_leg(c, kSides[k], plans[k], c.airborne ? 1.0f : 0.0f);
+  for (int k = 0; k < 2; ++k)
+    if (is_retire(c, kSides[k], plans)) solve_retire(c, kSides[k], plans);
 }
 
 // legs that would pass through each other (seed §5.3 d): move the feet apart along the

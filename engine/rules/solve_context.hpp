@@ -50,6 +50,13 @@ inline constexpr float kClampWarnDeg = 0.5f;        // a joint clamp reported fr
 inline constexpr float kFloorTol = 1e-3f;           // below the floor by this: corrected
 inline constexpr float kOverlapTol = 1e-3f;         // legs' capsules overlap left: corrected
 
+// ---- retiré (legs.cpp) ----
+inline constexpr double kRetireLowH = 1.7, kRetireHighH = 2.9;  // the foot's stave height band
+inline constexpr double kRetireMaxW = 0.25;           // near the centre line
+inline constexpr float kToeHalfThickness = 0.01f;     // the toe's tip against the knee's surface
+inline constexpr float kRetireKneeForwardDeg = 10.0f; // the knee in front of the hips' line
+inline constexpr int kRetireIterations = 4;           // toe-tip placement passes
+
 inline float side_sign(Side s) { return s == Side::left ? 1.0f : -1.0f; }
 inline Extremity hand_ext(Side s) {
   return s == Side::left ? Extremity::left_hand : Extremity::right_hand;

@@ -117,7 +117,7 @@ std::string retire_frame(const std::string& depth) {
          "\n  right-knee 2.55 0.38 front\n  arms fifth-en-bas\n";
 }
 
-TEST(Retire, DISABLED_ThePointedToeTouchesTheSupportingLegAtTheKnee) {
+TEST(Retire, ThePointedToeTouchesTheSupportingLegAtTheKnee) {
   for (auto st : kStyles) {
     SCOPED_TRACE(style_name(st));
     for (const char* depth : {"front", "level", "behind"}) {
@@ -142,7 +142,7 @@ TEST(Retire, DISABLED_ThePointedToeTouchesTheSupportingLegAtTheKnee) {
   }
 }
 
-TEST(Retire, DISABLED_TheWorkingKneeOpensToTheSideWithTheTurnout) {
+TEST(Retire, TheWorkingKneeOpensToTheSideWithTheTurnout) {
   for (auto st : kStyles) {
     SCOPED_TRACE(style_name(st));
     const WorldPose w = one(retire_frame("front"), st);
