@@ -234,15 +234,15 @@ float leg_overlap(const std::array<std::array<glm::vec3, 3>, 2>& leg, const LegR
   return worst;
 }
 
-// Retiré and passé: a raised foot notated near the centre line at about the supporting knee's
-// height (stave 1.7-2.9, |W| <= 0.25), the other foot standing. The rule places the pointed toe
+// Retiré and passé: a raised foot notated with a bent knee near the centre line at about the
+// supporting knee's height (stave 1.7-2.6, |W| <= 0.25), the other foot standing. The rule places the pointed toe
 // against the supporting knee, on the notated side (front, level: the side, behind), and opens
 // the working knee to the side with the turnout, a little in front of the hips' line; the
 // notated knee sign gives way to it.
 bool is_retire(const Ctx& c, Side s, const FootPlans& plans) {
   const std::size_t k = s == Side::right ? 0 : 1;
   const ExtremityState& e = c.spec.ext[ext_index(foot_ext(s))];
-  return !c.airborne && !plans[k].support && plans[1 - k].support &&
+  return !c.airborne && !plans[k].support && plans[1 - k].support && e.bend.has_value() &&
          e.foot_contact != FootContact::touch && e.point.height >= kRetireLowH &&
          e.point.height <= kRetireHighH && std::abs(e.point.width) <= kRetireMaxW;
 }

@@ -51,7 +51,7 @@ inline constexpr float kFloorTol = 1e-3f;           // below the floor by this: 
 inline constexpr float kOverlapTol = 1e-3f;         // legs' capsules overlap left: corrected
 
 // ---- retiré (legs.cpp) ----
-inline constexpr double kRetireLowH = 1.7, kRetireHighH = 2.9;  // the foot's stave height band
+inline constexpr double kRetireLowH = 1.7, kRetireHighH = 2.6;  // the foot's stave height band
 inline constexpr double kRetireMaxW = 0.25;           // near the centre line
 inline constexpr float kToeHalfThickness = 0.01f;     // the toe's tip against the knee's surface
 inline constexpr float kRetireKneeForwardDeg = 10.0f; // the knee in front of the hips' line

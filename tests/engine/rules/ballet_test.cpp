@@ -142,6 +142,19 @@ TEST(Retire, ThePointedToeTouchesTheSupportingLegAtTheKnee) {
   }
 }
 
+// Only a retiré: an arabesque's foot (2.8 behind), a low attitude without a knee sign and the
+// bundled scores' arabesques keep their notated places and ask for no joint to be clamped.
+TEST(Retire, TheRuleLeavesOtherRaisedLegsAlone) {
+  for (const char* lines : {"  left-foot 1 0 level support\n  right-foot 2.8 0.1 behind\n",
+                            "  left-foot 1 0 level support\n  right-foot 2.2 0 front\n"}) {
+    SCOPED_TRACE(lines);
+    const Solved s = solve_text(std::string("bmn 1\nbar 1\nframe at 1\n") + lines);
+    const WorldPose& w = s.world.at(0).at(0);
+    EXPECT_GT(glm::length(tip(w, J::rightToes) - P(w, J::leftLowerLeg)), 0.15f);
+    for (const Warning& wn : s.keys[0][0].pose.warnings) EXPECT_NE(wn.code, WarningCode::joint_limit);
+  }
+}
+
 TEST(Retire, TheWorkingKneeOpensToTheSideWithTheTurnout) {
   for (auto st : kStyles) {
     SCOPED_TRACE(style_name(st));
