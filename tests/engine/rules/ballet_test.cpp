@@ -100,14 +100,12 @@ float shoulder_rise(const WorldPose& w, Side s) {
   return now.y - was.y;
 }
 
-// The height of the lower ribs (the base of the breastbone) on this skeleton: two thirds of the
-// way from the spine joint (waist) to the chest joint's level plus the chest's own height to the
-// shoulders' third; measured on the rest pose.
+// The height of the lower ribs (the base of the breastbone) on this skeleton: 45% of the way
+// from the waist (stave 3) to the shoulders (stave 4), about 15 cm above the waist on the default
+// dancer (issue 13 measured the old en avant 6 cm short of it at waist + 9 cm).
 float lower_ribs_y() {
-  static const auto rest = skeleton::rest_positions(SK());
-  const float waist = skeleton::measure(SK()).stave[3], shoulder = skeleton::measure(SK()).stave[4];
-  (void)rest;
-  return waist + 0.45f * (shoulder - waist);  // about 15 cm above the waist on the default dancer
+  const auto m = skeleton::measure(SK());
+  return m.stave[3] + 0.45f * (m.stave[4] - m.stave[3]);
 }
 
 // ---- retiré ----
