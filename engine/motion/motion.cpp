@@ -1,5 +1,7 @@
 #include "engine/motion/motion.hpp"
 
+#include "engine/motion/compiled.hpp"
+
 #include "engine/rules/math.hpp"
 #include "engine/rules/pose_identity.hpp"
 
@@ -149,6 +151,13 @@ float hermite(float tau, float p0, float m0, float p1, float m1) {
 }
 
 }  // namespace
+
+Motion::Motion() = default;
+Motion::Motion(const Motion&) = default;
+Motion::Motion(Motion&&) noexcept = default;
+Motion& Motion::operator=(const Motion&) = default;
+Motion& Motion::operator=(Motion&&) noexcept = default;
+Motion::~Motion() = default;
 
 rules::Effort Motion::effort_at(std::size_t dancer, std::size_t k, const EffortOverride& o) const {
   rules::Effort e = dancers_[dancer].keys[k].effort;
