@@ -1,5 +1,5 @@
 // The full description of one key pose, after "anything a frame does not mention keeps its value
-// from the dancer's previous frame" has been applied (score-format.md, Timeline).
+// from the dancer's previous frame" has been applied (engine/score/bmn-text.md, §4 and §9).
 //
 // Persistence (also in engine/score/bmn-text.md):
 // - Extremity signs, named arm and feet positions, head/body/pelvis, facing, location and
@@ -57,7 +57,7 @@ struct NamedArms {
 };
 
 struct Effort {
-  float weight = 0.0f, time = 0.0f, space = 0.0f;  // each -1..1 (score-format.md)
+  float weight = 0.0f, time = 0.0f, space = 0.0f;  // each -1..1 (bmn-text.md §5)
 };
 
 struct PoseSpec {
@@ -90,7 +90,7 @@ struct Settings {
 Settings settings_for(const score::Score& s, std::optional<float> turnout_override = {});
 
 // The rest pose a dancer's first frame starts from: feet in first position, arms fifth en bas,
-// head, body and pelvis square (score-format.md).
+// head, body and pelvis square (bmn-text.md §9).
 PoseSpec rest_spec(const Preset& p);
 
 // Applies one frame's statements on top of the previous spec (the first frame: rest_spec).
