@@ -416,19 +416,21 @@ struct Body {
     const Row rows[] = {
         {0.830f, 0.030f, 0.035f, 0.040f, 0.000f, 2.0f},
         {0.848f, 0.065f, 0.050f, 0.060f, 0.000f, 2.2f},
-        {0.878f, 0.118f, 0.070f, 0.084f, -0.004f, 2.3f},
-        {0.915f, 0.152f, 0.079f, 0.097f, -0.008f, 2.4f},
+        {0.878f, 0.136f, 0.072f, 0.088f, -0.004f, 2.3f},
+        {0.915f, 0.156f, 0.080f, 0.098f, -0.008f, 2.4f},
         {0.955f, 0.155f, 0.080f, 0.098f, -0.010f, 2.4f},
-        {1.000f, 0.142f, 0.075f, 0.086f, -0.010f, 2.4f},
-        {1.050f, 0.119f, 0.068f, 0.070f, -0.008f, 2.3f},
-        {1.110f, 0.123f, 0.072f, 0.073f, -0.008f, 2.3f},
-        {1.170f, 0.132f, 0.083f, 0.078f, -0.008f, 2.4f},
-        {1.230f, 0.139f, 0.098f, 0.082f, -0.004f, 2.4f},
-        {1.280f, 0.143f, 0.094f, 0.084f, -0.007f, 2.4f},
-        {1.330f, 0.150f, 0.080f, 0.080f, -0.012f, 2.5f},
-        {1.370f, 0.148f, 0.066f, 0.070f, -0.015f, 2.5f},
-        {1.400f, 0.118f, 0.054f, 0.062f, -0.016f, 2.3f},
-        {1.425f, 0.070f, 0.046f, 0.052f, -0.016f, 2.0f},
+        {1.000f, 0.136f, 0.074f, 0.084f, -0.010f, 2.4f},
+        {1.050f, 0.110f, 0.066f, 0.068f, -0.008f, 2.3f},  // the waist
+        {1.110f, 0.116f, 0.070f, 0.071f, -0.008f, 2.3f},
+        {1.170f, 0.130f, 0.086f, 0.077f, -0.008f, 2.4f},
+        {1.230f, 0.140f, 0.106f, 0.081f, -0.004f, 2.4f},  // the bust
+        {1.280f, 0.145f, 0.100f, 0.083f, -0.007f, 2.4f},
+        {1.330f, 0.150f, 0.082f, 0.080f, -0.012f, 2.5f},
+        {1.370f, 0.150f, 0.066f, 0.070f, -0.015f, 2.5f},
+        // the trapezius falls from the neck to the shoulder joints
+        {1.400f, 0.135f, 0.056f, 0.064f, -0.016f, 2.4f},
+        {1.425f, 0.100f, 0.048f, 0.056f, -0.016f, 2.2f},
+        {1.445f, 0.062f, 0.042f, 0.050f, -0.016f, 2.0f},
     };
     // Arc length of a height: the chain is monotonic in y.
     auto s_of = [&](float y) {
@@ -565,6 +567,71 @@ struct Body {
       t2.material = constant(Material::skin);
       tube(b, t2);
     }
+    // Eyes and brows (hair-coloured): the eyeline reads from a distance. Each eye is an almond
+    // lying in the face's surface, its front 2 mm proud of it; each brow an arc above it. The face's
+    // surface at (x, y) comes from the head's own sections.
+    const std::vector<Section> head_secs = t.sections;
+    auto face = [&, head_secs](float x, float y) {
+      const Section sec = sample(head_secs, y - head.y);
+      const float q = std::min(0.95f, std::abs(x) / sec.up);
+      const float z = head.z + sec.dv + sec.vp * std::sqrt(1.0f - q * q);
+      // the outward normal of the ellipse x^2/up^2 + (z - c)^2/vp^2 = 1 in the horizontal plane
+      const glm::vec3 n = glm::normalize(
+          glm::vec3(x / (sec.up * sec.up), 0.0f, (z - head.z - sec.dv) / (sec.vp * sec.vp)));
+      return std::pair{glm::vec3(x, y, z), n};
+    };
+    const float eye_y = head.y + 0.295f * top;
+    for (float side : {1.0f, -1.0f}) {
+      {
+        const auto [c, n] = face(side * 0.031f * hk, eye_y);
+        const glm::vec3 along = glm::normalize(glm::cross(glm::vec3(0, 1, 0), n)) * side;
+        const float half = 0.0135f * hk;
+        const glm::vec3 centre = c - n * (0.0015f * hk);
+        const Chain e = chain({centre - along * half, centre + along * half}, {J::head}, J::head,
+                              J::head, {0.0f, 0.0f});
+        TubeSpec t2;
+        t2.chain = &e;
+        for (int i = 0; i <= 6; ++i) {
+          const float a = -1.0f + 2.0f * static_cast<float>(i) / 6.0f;
+          const float r = std::sqrt(std::max(0.0f, 1.0f - a * a * 0.9f));
+          t2.sections.push_back(Section{half * (1.0f + a), 0.0040f * hk * r, 0.003f * hk * r,
+                                        0.0065f * hk * r, 0.0055f * hk * r});
+        }
+        t2.v_hint = glm::vec3(0, 1, 0);
+        t2.u_hint = n;
+        t2.segments = 12;
+        t2.spacing = 0.003f * hk;
+        t2.cap_start = 0.002f * hk;
+        t2.cap_end = 0.002f * hk;
+        t2.material = constant(Material::hair);
+        tube(b, t2);
+      }
+      {
+        std::vector<glm::vec3> pts;
+        const float xs[3] = {0.016f, 0.033f, 0.050f}, ys[3] = {0.0165f, 0.0205f, 0.0155f};
+        glm::vec3 n_mid(0, 0, 1);
+        for (int i = 0; i < 3; ++i) {
+          const auto [c, n] = face(side * xs[i] * hk, eye_y + ys[i] * hk);
+          pts.push_back(c + n * (0.0004f * hk));
+          if (i == 1) n_mid = n;
+        }
+        const Chain br = chain(pts, {J::head, J::head}, J::head, J::head, {0.0f, 0.0f, 0.0f});
+        const float L = br.length();
+        TubeSpec t2;
+        t2.chain = &br;
+        t2.sections = {{0.0f, 0.0015f * hk, 0.0012f * hk, 0.0026f * hk, 0.0026f * hk},
+                       {0.3f * L, 0.0016f * hk, 0.0012f * hk, 0.0024f * hk, 0.0024f * hk},
+                       {L, 0.0010f * hk, 0.0008f * hk, 0.0010f * hk, 0.0010f * hk}};
+        t2.v_hint = glm::vec3(0, 1, 0);
+        t2.u_hint = n_mid;
+        t2.segments = 8;
+        t2.spacing = 0.004f * hk;
+        t2.cap_start = 0.0012f * hk;
+        t2.cap_end = 0.0008f * hk;
+        t2.material = constant(Material::hair);
+        tube(b, t2);
+      }
+    }
     // Classical bun high at the back of the head.
     if (opt.hair_bun) {
       const glm::vec3 centre = head + glm::vec3(0.0f, 0.62f * top, -0.090f * hk);
@@ -600,10 +667,12 @@ struct Body {
       float t, front, back, up, down, dv;
     };
     const Row rows[] = {
-        {0, -0.26f, 0.036f, 0.036f, 0.036f, 0.036f, -0.004f},
-        {0, -0.12f, 0.043f, 0.043f, 0.044f, 0.042f, 0.002f},
-        {0, 0.00f, 0.046f, 0.046f, 0.048f, 0.043f, 0.004f},
-        {0, 0.12f, 0.045f, 0.045f, 0.046f, 0.041f, 0.002f},
+        // the top of the shoulder (up) stays under the trapezius line: the joint's centre is
+        // about 3.5 cm under the acromion
+        {0, -0.26f, 0.036f, 0.036f, 0.030f, 0.036f, -0.006f},
+        {0, -0.12f, 0.043f, 0.043f, 0.034f, 0.042f, -0.004f},
+        {0, 0.00f, 0.046f, 0.046f, 0.036f, 0.043f, -0.002f},
+        {0, 0.12f, 0.045f, 0.045f, 0.038f, 0.041f, 0.000f},
         {0, 0.35f, 0.040f, 0.039f, 0.039f, 0.037f, 0.000f},
         {0, 0.60f, 0.037f, 0.035f, 0.034f, 0.033f, 0.000f},
         {0, 0.85f, 0.033f, 0.032f, 0.031f, 0.030f, 0.000f},
@@ -742,9 +811,10 @@ struct Body {
       float t, outer, inner, front, back, du, dz;
     };
     const Row rows[] = {
-        {0, -0.15f, 0.062f, 0.062f, 0.064f, 0.070f, 0.004f, -0.004f},
-        {0, -0.05f, 0.077f, 0.077f, 0.075f, 0.086f, 0.006f, -0.004f},
-        {0, 0.06f, 0.081f, 0.078f, 0.074f, 0.082f, 0.008f, -0.002f},
+        // the top of the thigh stays inside the pelvis, and leaves it below the hip joint
+        {0, -0.15f, 0.045f, 0.055f, 0.048f, 0.060f, 0.000f, -0.006f},
+        {0, -0.05f, 0.058f, 0.068f, 0.058f, 0.072f, 0.002f, -0.006f},
+        {0, 0.06f, 0.072f, 0.076f, 0.066f, 0.078f, 0.006f, -0.003f},
         {0, 0.25f, 0.076f, 0.071f, 0.069f, 0.071f, 0.007f, 0.000f},
         {0, 0.50f, 0.067f, 0.063f, 0.062f, 0.061f, 0.004f, 0.000f},
         {0, 0.75f, 0.056f, 0.054f, 0.054f, 0.052f, 0.002f, 0.000f},
@@ -771,7 +841,18 @@ struct Body {
     t.spacing = 0.017f * k;
     t.cap_start = 0.01f * k;
     t.cap_end = 0.006f * k;
-    t.material = constant(Material::tights);
+    // The leotard's leg line is cut on the thigh, so that it moves with the thigh: above it the
+    // top of the leg is leotard (where it meets the pelvis, and wherever the raised thigh shows
+    // its top). Arc length below the hip joint per direction: level with the hip joint outside,
+    // through the fold of the groin in front, at the crotch inside, under the buttock behind.
+    const float kk = k;
+    t.boundary = [=](float theta) {
+      const float c = std::cos(theta), f = std::sin(theta);
+      const float outer = c > 0.0f ? c * c : 0.0f, inner = c < 0.0f ? c * c : 0.0f;
+      const float front = f > 0.0f ? f * f : 0.0f, back = f < 0.0f ? f * f : 0.0f;
+      return (0.010f * outer + 0.040f * front + 0.080f * inner + 0.075f * back) * kk;
+    };
+    t.material = [](const VertexInfo& v) { return v.beyond ? Material::tights : Material::leotard; };
     tube(b, t);
   }
 

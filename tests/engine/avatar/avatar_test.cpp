@@ -1,5 +1,6 @@
 #include "engine/avatar/avatar.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <map>
@@ -7,6 +8,7 @@
 #include <string>
 
 #include <gtest/gtest.h>
+#include <glm/gtc/quaternion.hpp>
 
 #include "engine/skeleton/gltf_loader.hpp"
 
@@ -17,6 +19,123 @@ using skeleton::index;
 using skeleton::JointId;
 using skeleton::kJointCount;
 using J = JointId;
+
+
+// ---- A posed mesh, skinned as glTF viewers skin it (linear blend, bind pose without rotation) --
+
+using Rotations = std::array<glm::quat, kJointCount>;
+
+Rotations bind_pose() {
+  Rotations r;
+  r.fill(glm::quat(1.0f, 0.0f, 0.0f, 0.0f));
+  return r;
+}
+glm::quat about(float degrees, glm::vec3 axis) {
+  return glm::angleAxis(glm::radians(degrees), glm::normalize(axis));
+}
+
+std::vector<glm::vec3> skin(const Mesh& m, const skeleton::Skeleton& s, const Rotations& local) {
+  const auto rest = skeleton::rest_positions(s);
+  std::array<glm::quat, kJointCount> world_q;
+  std::array<glm::vec3, kJointCount> world_p;
+  for (std::size_t i = 0; i < kJointCount; ++i) {
+    const std::int8_t p = skeleton::parent(static_cast<J>(i));
+    if (p == skeleton::kNoParent) {
+      world_q[i] = local[i];
+      world_p[i] = rest[i];
+    } else {
+      const auto pi = static_cast<std::size_t>(p);
+      world_q[i] = world_q[pi] * local[i];
+      world_p[i] = world_p[pi] + world_q[pi] * s.offset[i];
+    }
+  }
+  std::vector<glm::vec3> out(m.positions.size());
+  for (std::size_t v = 0; v < m.positions.size(); ++v) {
+    glm::vec3 p(0.0f);
+    for (int k = 0; k < 4; ++k) {
+      const float w = m.weights[v][k];
+      if (w <= 0.0f) continue;
+      const std::size_t j = m.joints[v][k];
+      p += w * (world_p[j] + world_q[j] * (m.positions[v] - rest[j]));
+    }
+    out[v] = p;
+  }
+  return out;
+}
+
+// Test poses built here (not by the rule engine), the left side mirrored on the right.
+Rotations arms(float raise_deg, float forward_deg, float elbow_deg) {
+  Rotations r = bind_pose();
+  for (float side : {1.0f, -1.0f}) {
+    const J upper = side > 0 ? J::leftUpperArm : J::rightUpperArm;
+    const J lower = side > 0 ? J::leftLowerArm : J::rightLowerArm;
+    r[index(upper)] = about(-side * forward_deg, {0, 1, 0}) * about(side * raise_deg, {0, 0, 1});
+    r[index(lower)] = about(-side * elbow_deg, {0, 1, 0});
+  }
+  return r;
+}
+enum class Leg { arabesque, a_la_seconde, devant };
+Rotations right_leg(Leg how) {
+  Rotations r = bind_pose();
+  r[index(J::rightUpperLeg)] = how == Leg::arabesque      ? about(90.0f, {1, 0, 0})
+                               : how == Leg::a_la_seconde ? about(-90.0f, {0, 0, 1})
+                                                          : about(-90.0f, {1, 0, 0});
+  return r;
+}
+
+// Triangles of one material, with the vertex indices.
+struct Tri {
+  std::uint32_t a, b, c;
+  Material m;
+};
+std::vector<Tri> triangles(const Mesh& m) {
+  std::vector<Tri> out;
+  for (std::size_t k = 0; k < kMaterialCount; ++k) {
+    const auto& t = m.triangles[k];
+    for (std::size_t i = 0; i + 2 < t.size(); i += 3) {
+      out.push_back({t[i], t[i + 1], t[i + 2], static_cast<Material>(k)});
+    }
+  }
+  return out;
+}
+
+// Ray o + t d (t > 0) against triangle p0 p1 p2 (Moller-Trumbore); the distance or -1.
+float hit(glm::vec3 o, glm::vec3 d, glm::vec3 p0, glm::vec3 p1, glm::vec3 p2) {
+  const glm::vec3 e1 = p1 - p0, e2 = p2 - p0;
+  const glm::vec3 h = glm::cross(d, e2);
+  const float a = glm::dot(e1, h);
+  if (std::abs(a) < 1e-12f) return -1.0f;
+  const float f = 1.0f / a;
+  const glm::vec3 q = o - p0;
+  const float u = f * glm::dot(q, h);
+  if (u < 0.0f || u > 1.0f) return -1.0f;
+  const glm::vec3 qq = glm::cross(q, e1);
+  const float v = f * glm::dot(d, qq);
+  if (v < 0.0f || u + v > 1.0f) return -1.0f;
+  const float t = f * glm::dot(e2, qq);
+  return t > 1e-5f ? t : -1.0f;
+}
+
+// Whether a triangle shows: a ray from its centroid along its normal leaves the body without
+// hitting another triangle of `others` (posed positions).
+bool exposed(const std::vector<glm::vec3>& p, const Tri& t, const std::vector<Tri>& others) {
+  const glm::vec3 c = (p[t.a] + p[t.b] + p[t.c]) / 3.0f;
+  const glm::vec3 n = glm::cross(p[t.b] - p[t.a], p[t.c] - p[t.a]);
+  if (glm::length(n) < 1e-12f) return false;
+  const glm::vec3 d = glm::normalize(n);
+  const glm::vec3 o = c + d * 2e-4f;
+  for (const Tri& u : others) {
+    if (u.a == t.a && u.b == t.b && u.c == t.c) continue;
+    if (hit(o, d, p[u.a], p[u.b], p[u.c]) > 0.0f) return false;
+  }
+  return true;
+}
+
+bool arm_joint(J j) {
+  return (j >= J::leftShoulder && j <= J::rightHand && j != J::leftShoulder &&
+          j != J::rightShoulder) ||
+         j >= J::leftThumbMetacarpal;
+}
 
 class AvatarTest : public ::testing::Test {
  protected:
@@ -229,6 +348,176 @@ TEST_F(AvatarTest, JointsBlendAcrossKneesAndElbows) {
   }
   EXPECT_GT(knee_blend, 20);
   EXPECT_GT(elbow_blend, 20);
+}
+
+// Nothing of the legs (tights) or bare skin shows on the trunk above the hip joints: the leotard
+// covers the pelvis whatever the thigh does (the thigh's top used to poke through the leotard at
+// both hips, and a raised thigh showed its tights over the leotard's edge).
+TEST_F(AvatarTest, TheLeotardCoversThePelvisInEveryLegPosition) {
+  const auto rest = skeleton::rest_positions(*dancer_);
+  const float hip_y = rest[index(J::leftUpperLeg)].y;
+  const float waist_y = rest[index(J::spine)].y;
+  const std::vector<Tri> all = triangles(*mesh_);
+  // the trunk: triangles of the body (not the arms) whose rest centroid lies above the hip
+  // joints and below the waist; the candidates a ray can hit: all but the arms
+  std::vector<Tri> trunk, near;
+  for (const Tri& t : all) {
+    const glm::vec3 c = (mesh_->positions[t.a] + mesh_->positions[t.b] + mesh_->positions[t.c]) / 3.0f;
+    if (arm_joint(dominant(t.a))) continue;
+    if (c.y > 0.35f && c.y < waist_y + 0.15f) near.push_back(t);
+    if (c.y > hip_y + 0.005f && c.y < waist_y && std::abs(c.x) < 0.25f) trunk.push_back(t);
+  }
+  ASSERT_GT(trunk.size(), 500u);
+  struct Case {
+    const char* name;
+    Rotations pose;
+  };
+  for (const Case& k : {Case{"bind pose", bind_pose()}, Case{"arabesque", right_leg(Leg::arabesque)},
+                        Case{"a la seconde", right_leg(Leg::a_la_seconde)},
+                        Case{"devant", right_leg(Leg::devant)}}) {
+    const std::vector<glm::vec3> p = skin(*mesh_, *dancer_, k.pose);
+    int shown = 0, bare = 0;
+    for (const Tri& t : trunk) {
+      if (t.m == Material::leotard) continue;
+      if (!exposed(p, t, near)) continue;
+      ++shown;
+      if (t.m == Material::skin) ++bare;
+    }
+    EXPECT_EQ(shown, 0) << k.name << ": " << shown << " tights or skin triangles show on the trunk ("
+                        << bare << " skin)";
+  }
+}
+
+// A face a teacher can read the eyeline from: two eyes and two brows (dark, hair-coloured) on the
+// front of the face, visible from the front, below the hairline, a brow above each eye with skin
+// between them.
+TEST_F(AvatarTest, TheFaceHasEyesAndBrows) {
+  const auto rest = skeleton::rest_positions(*dancer_);
+  const glm::vec3 head = rest[index(J::head)];
+  const float top = dancer_->tip[index(J::head)].y;
+  const std::vector<Tri> all = triangles(*mesh_);
+  std::vector<Tri> head_tris;
+  for (const Tri& t : all) {
+    if (dominant(t.a) == J::head) head_tris.push_back(t);
+  }
+  // hair-coloured triangles facing the audience on the face (between chin and hairline)
+  std::map<int, std::vector<float>> heights;  // side (+1 left, -1 right) -> centroid heights
+  for (const Tri& t : head_tris) {
+    if (t.m != Material::hair) continue;
+    const glm::vec3 c = (mesh_->positions[t.a] + mesh_->positions[t.b] + mesh_->positions[t.c]) / 3.0f;
+    if (c.y > head.y + 0.58f * top || c.z < head.z + 0.065f) continue;
+    if (std::abs(c.x) < 0.012f || std::abs(c.x) > 0.05f) continue;
+    const glm::vec3 n = glm::cross(mesh_->positions[t.b] - mesh_->positions[t.a],
+                                   mesh_->positions[t.c] - mesh_->positions[t.a]);
+    if (glm::normalize(n).z < 0.5f) continue;
+    if (!exposed(mesh_->positions, t, head_tris)) continue;
+    heights[c.x > 0.0f ? 1 : -1].push_back(c.y);
+  }
+  for (int side : {1, -1}) {
+    std::vector<float>& h = heights[side];
+    ASSERT_GE(h.size(), 8u) << "side " << side << ": no eye or brow on the face";
+    std::sort(h.begin(), h.end());
+    // two bands, eye below and brow above, with a gap of at least 6 mm between them
+    float gap = 0.0f, at = 0.0f;
+    for (std::size_t i = 1; i < h.size(); ++i) {
+      if (h[i] - h[i - 1] > gap) {
+        gap = h[i] - h[i - 1];
+        at = 0.5f * (h[i] + h[i - 1]);
+      }
+    }
+    EXPECT_GT(gap, 0.006f) << "side " << side << ": eye and brow are not apart";
+    const auto below = std::count_if(h.begin(), h.end(), [&](float y) { return y < at; });
+    EXPECT_GE(below, 4) << "side " << side << ": an eye";
+    EXPECT_GE(static_cast<long>(h.size()) - below, 4) << "side " << side << ": a brow";
+    // the eyes sit about halfway between the chin and the crown
+    EXPECT_GT(h.front(), head.y + 0.18f * top);
+    EXPECT_LT(h.front(), head.y + 0.42f * top);
+  }
+}
+
+// A waist and a chest instead of a tube: the torso's width across, per height band (half widths
+// of the trunk's silhouette from the front, the arms and the legs left out), and its depth in
+// profile at the bust against the waist.
+TEST_F(AvatarTest, TheTorsoHasAWaistAChestAndHips) {
+  const auto rest = skeleton::rest_positions(*dancer_);
+  const float hip_y = rest[index(J::leftUpperLeg)].y;
+  const float waist_y = rest[index(J::spine)].y;
+  const float chest_y = rest[index(J::chest)].y;
+  const float shoulder_y = rest[index(J::leftUpperArm)].y;
+  auto band = [&](float y0, float y1, bool widest, auto measure) {
+    float best = widest ? 0.0f : 1e9f;
+    for (float y = y0; y <= y1; y += 0.005f) {
+      float w = 0.0f;
+      for (std::size_t v = 0; v < mesh_->positions.size(); ++v) {
+        const glm::vec3 p = mesh_->positions[v];
+        const J j = dominant(v);
+        if (std::abs(p.y - y) > 0.007f || arm_joint(j)) continue;
+        if (j == J::leftShoulder || j == J::rightShoulder) continue;
+        w = std::max(w, measure(p));
+      }
+      best = widest ? std::max(best, w) : std::min(best, w);
+    }
+    return best;
+  };
+  auto across = [](glm::vec3 p) { return std::abs(p.x); };
+  auto front = [](glm::vec3 p) { return std::abs(p.x) < 0.05f ? p.z : 0.0f; };
+  const float waist = band(waist_y - 0.03f, waist_y + 0.05f, false, across);
+  const float chest = band(chest_y, shoulder_y - 0.08f, true, across);
+  const float hips = band(hip_y - 0.02f, hip_y + 0.04f, true, across);
+  EXPECT_LT(waist / chest, 0.78f) << "waist " << waist << ", chest " << chest;
+  EXPECT_LT(waist / hips, 0.72f) << "waist " << waist << ", hips " << hips;
+  EXPECT_GT(waist / hips, 0.6f) << "waist " << waist << ", hips " << hips;
+  const float waist_front = band(waist_y - 0.02f, waist_y + 0.04f, false, front);
+  const float bust_front = band(chest_y, shoulder_y - 0.06f, true, front);
+  EXPECT_GT(bust_front - waist_front, 0.035f) << "bust " << bust_front << ", waist " << waist_front;
+}
+
+// Shoulders down. From the front, the shoulder line falls from the neck to the shoulder joint
+// (a cap at the shoulder joint higher than the trapezius beside the neck reads as raised
+// shoulders), whatever the arms do; raising the arms (fifth en haut) lifts the surface beside
+// the neck by less than 1 cm, and the neck keeps at least 5 cm of visible length above it.
+TEST_F(AvatarTest, TheShouldersStayDownWhenTheArmsRise) {
+  const auto rest = skeleton::rest_positions(*dancer_);
+  const float head_y = rest[index(J::head)].y;
+  const float joint_x = rest[index(J::leftUpperArm)].x;
+  // the highest point of the body (not the head, not the forearm or the hand) with |x| in
+  // [x0, x1], near the frontal plane (the neck is narrower than x0)
+  auto top = [&](const std::vector<glm::vec3>& p, float x0, float x1) {
+    float y = 0.0f;
+    for (std::size_t v = 0; v < p.size(); ++v) {
+      const J j = dominant(v);
+      if (j == J::head) continue;
+      if (j != J::leftUpperArm && j != J::rightUpperArm && arm_joint(j)) continue;
+      const float x = std::abs(p[v].x);
+      if (x < x0 || x > x1 || std::abs(p[v].z) > 0.08f) continue;
+      y = std::max(y, p[v].y);
+    }
+    return y;
+  };
+  const std::vector<glm::vec3> bas = skin(*mesh_, *dancer_, arms(-75.0f, 15.0f, 30.0f));
+  const float beside_neck = top(bas, 0.075f, 0.11f);
+  struct Case {
+    const char* name;
+    Rotations pose;
+    bool arm_down;  // the arm's top is below the shoulder line
+  };
+  for (const Case& k : {Case{"bras bas", arms(-75.0f, 15.0f, 30.0f), true},
+                        Case{"second", arms(-12.0f, 15.0f, 15.0f), true},
+                        Case{"bind (T)", bind_pose(), true},
+                        Case{"en haut", arms(70.0f, 20.0f, 40.0f), false},
+                        Case{"high", arms(85.0f, 10.0f, 20.0f), false}}) {
+    const std::vector<glm::vec3> p = skin(*mesh_, *dancer_, k.pose);
+    const float neck_side = top(p, 0.075f, 0.11f);
+    EXPECT_LT(neck_side - beside_neck, 0.01f)
+        << k.name << ": the surface beside the neck rises " << (neck_side - beside_neck) * 100 << " cm";
+    EXPECT_GT(head_y - neck_side, 0.05f) << k.name << ": " << (head_y - neck_side) * 100 << " cm of neck show";
+    if (k.arm_down) {
+      const float cap = top(p, joint_x - 0.015f, joint_x + 0.02f);
+      EXPECT_LT(cap, neck_side - 0.005f) << k.name << ": the shoulder cap (" << cap
+                                         << ") is not below the shoulder line beside the neck ("
+                                         << neck_side << ")";
+    }
+  }
 }
 
 TEST_F(AvatarTest, GlbRoundTripsThroughTheLoader) {
