@@ -11,3 +11,18 @@ if(NODE_EXECUTABLE)
     ENVIRONMENT "ARABESQUE_BIN=$<TARGET_FILE:arabesque>"
     LABELS "viewer;node;long" TIMEOUT 300 RUN_SERIAL TRUE)
 endif()
+
+# Key poses of every bundled score drawn from the audience and the side with the default
+# avatar, each picture checked (tests/viewer/poses.test.mjs). In ctest one key pose per score
+# (the middle one), about a minute; every key pose (about ten minutes):
+#   ARABESQUE_POSES=all ARABESQUE_POSE_ARTIFACTS=build/artifacts/poses \
+#   ARABESQUE_BIN=build/server/arabesque node --test tests/viewer/poses.test.mjs
+# Pictures: build/artifacts/poses/*.png (the ctest run), tests/artifacts/poses/ by default.
+if(NODE_EXECUTABLE)
+  add_test(NAME viewer_poses
+           COMMAND ${NODE_EXECUTABLE} --test ${CMAKE_CURRENT_SOURCE_DIR}/poses.test.mjs
+           WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+  set_tests_properties(viewer_poses PROPERTIES
+    ENVIRONMENT "ARABESQUE_BIN=$<TARGET_FILE:arabesque>;ARABESQUE_POSES=1;ARABESQUE_POSE_ARTIFACTS=${CMAKE_BINARY_DIR}/artifacts/poses"
+    LABELS "viewer;node;long;avatar" TIMEOUT 240 RUN_SERIAL TRUE)
+endif()

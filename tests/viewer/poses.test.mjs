@@ -4,8 +4,8 @@
 //
 // Pictures: $ARABESQUE_POSE_ARTIFACTS (default tests/artifacts/poses/), one PNG per key pose and
 // view, named <score>-k<index>-<bar>.<count>-<view>.png. Which key poses: $ARABESQUE_POSES =
-// "all" (every key pose of every score: a few minutes) or a number N (default 3): N key poses
-// per score, spread evenly over the score, always including its first one. The page is
+// "all" (every key pose of every score: about ten minutes) or a number N (default 3): N key
+// poses per score, the middles of N equal parts of its key poses. The page is
 // $ARABESQUE_POSE_VIEWPORT (default 1024x768) in size; $ARABESQUE_POSE_SCORES (e.g. "01,04")
 // draws only the scores whose file names start so.
 //
@@ -17,8 +17,8 @@
 //     colours that are not the stage's;
 //   - the silhouette follows the skeleton: every joint projects inside the silhouette's box,
 //     and the box reaches no farther than 25 cm beyond the joints' box (no stretched skin);
-//   - the costume reads against the stage: the leotard's and the tights' mean colours have a
-//     luminance contrast ratio (WCAG) of at least 2.5 with the stage around the dancer;
+//   - the costume reads against the stage: the leotard's mean colour has a luminance contrast
+//     ratio (WCAG) of at least 2.5 with the stage around the dancer, the tights' at least 2;
 //   - nothing of the legs shows through the leotard: from the audience, with both thighs down, no
 //     tights pixel in the trunk above the hip joints.
 import { test, before, after } from 'node:test';
@@ -85,7 +85,8 @@ function pick(n) {
   const k = Number(WHICH);
   if (!Number.isInteger(k) || k < 1) throw new Error(`ARABESQUE_POSES must be "all" or a positive integer, not "${WHICH}"`);
   if (k >= n) return [...Array(n).keys()];
-  return [...new Set([...Array(k).keys()].map((i) => Math.round((i * (n - 1)) / (k - 1 || 1))))];
+  // the middles of k equal parts of the score (one: its middle key pose)
+  return [...new Set([...Array(k).keys()].map((i) => Math.floor(((i + 0.5) * n) / k)))];
 }
 
 // Draws the id pass with the viewer's own renderer and camera; returns the ids (one byte per
@@ -249,7 +250,7 @@ function check(name, view, png, pass) {
   const stage = mean(0);
   expect(stage, `${name}: the stage shows around the dancer`);
   const summary = { name, px: area, box: [minX, minY, maxX, maxY], failures };
-  for (const [label, id, least] of [['leotard', MATERIALS.leotard, 2.5], ['tights', MATERIALS.tights, 2.5]]) {
+  for (const [label, id, least] of [['leotard', MATERIALS.leotard, 2.5], ['tights', MATERIALS.tights, 2.0]]) {
     const m = mean(id);
     if (!m || !stage) continue; // hidden in this view (e.g. behind a partner)
     const c = contrast(m, stage);

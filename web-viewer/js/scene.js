@@ -12,8 +12,11 @@ import { clone as cloneSkinned } from 'three/addons/utils/SkeletonUtils.js';
 import { slerpInto } from './playback.js';
 
 // Per dancer: the leotard's colour on the avatar (the page's chips and tabs use a light tint of
-// the same hue, style.css .c0-.c7), and the mannequin's body colour.
-const LEOTARDS = [0x22305a, 0x7a2435, 0x1f5c48, 0x553a7a, 0x7a5a1f, 0x1f5a6a, 0x6a1f4a, 0x4a4a4a];
+// the same hue, style.css .c0-.c7), and the mannequin's body colour. The leotards are dark and
+// the stage a mid grey (STAGE): the line of the back reads against it, and so do the pale tights
+// (tests/viewer/poses.test.mjs measures both contrasts).
+const LEOTARDS = [0x1f2a5c, 0x6e1a2c, 0x14503c, 0x46306e, 0x5e4210, 0x124c5c, 0x5e1842, 0x26262a];
+const STAGE = { background: 0x5c5a64, floor: 0x6c6872, grid: [0x54505c, 0x625e6a] };
 const MANNEQUIN = [0x9fb6e8, 0xe89fae, 0x9fdcc4, 0xc4ade8, 0xe8d09f, 0x9fd4e0, 0xe0a6cc, 0xcfcfcf];
 
 export const PRESETS = {
@@ -34,8 +37,8 @@ export class Studio {
     this.renderer.outputColorSpace = THREE.SRGBColorSpace;
     container.append(this.renderer.domElement);
     this.scene = new THREE.Scene();
-    this.scene.background = new THREE.Color(0x1d1b22);
-    this.scene.fog = new THREE.Fog(0x1d1b22, 12, 30);
+    this.scene.background = new THREE.Color(STAGE.background);
+    this.scene.fog = new THREE.Fog(STAGE.background, 12, 30);
     this.camera = new THREE.PerspectiveCamera(32, 1, 0.05, 100);
     this.world = new THREE.Group(); // mirrored as a whole in mirror mode
     this.scene.add(this.world);
@@ -59,6 +62,8 @@ export class Studio {
     this.focusGoal = this.focus.clone();
     this.focusSpread = 0; // the group's width, metres
     this.spreadGoal = 0;
+    this.focusDepth = 0; // the group's depth (z), metres
+    this.depthGoal = 0;
     this.firstPose = true;
     this.tween = null;
     this.q = new Float32Array(4);
@@ -74,15 +79,19 @@ export class Studio {
     const rim = new THREE.DirectionalLight(0xb8c8ff, 1.2);
     rim.position.set(-3, 3, -4);
     this.scene.add(rim);
+    // a fill from the other side, so that the side and behind views are lit too
+    const fill = new THREE.DirectionalLight(0xfff0e6, 1.3);
+    fill.position.set(-4, 2.5, 1.5);
+    this.scene.add(fill);
   }
 
   #floor() {
     const floor = new THREE.Mesh(
       new THREE.CircleGeometry(9, 64).rotateX(-Math.PI / 2),
-      new THREE.MeshStandardMaterial({ color: 0x3a3340, roughness: 0.85 }),
+      new THREE.MeshStandardMaterial({ color: STAGE.floor, roughness: 0.85 }),
     );
     this.world.add(floor);
-    const grid = new THREE.GridHelper(12, 24, 0x6a5f70, 0x4a4250);
+    const grid = new THREE.GridHelper(12, 24, STAGE.grid[0], STAGE.grid[1]);
     grid.position.y = 0.002;
     grid.material.transparent = true;
     grid.material.opacity = 0.55;
@@ -165,7 +174,7 @@ export class Studio {
     this.dirty = true;
     const seen = new Set();
     const bRecs = new Map(s.b.dancers.map((r) => [r.index, r]));
-    let cx = 0, cz = 0, n = 0, minX = Infinity, maxX = -Infinity;
+    let cx = 0, cz = 0, n = 0, minX = Infinity, maxX = -Infinity, minZ = Infinity, maxZ = -Infinity;
     for (const ra of s.a.dancers) {
       const d = this.dancers[ra.index];
       if (!d) continue;
@@ -188,6 +197,7 @@ export class Studio {
       seen.add(ra.index);
       cx += x; cz += z; n++;
       minX = Math.min(minX, x); maxX = Math.max(maxX, x);
+      minZ = Math.min(minZ, z); maxZ = Math.max(maxZ, z);
     }
     this.dancers.forEach((d, i) => {
       if (!seen.has(i)) d.root.visible = d.shadow.visible = false;
@@ -196,10 +206,12 @@ export class Studio {
       // the camera follows the group gently
       this.focusGoal.set(cx / n, 1.02, cz / n);
       this.spreadGoal = maxX - minX;
+      this.depthGoal = maxZ - minZ;
       if (this.firstPose) {
         this.firstPose = false;
         this.focus.copy(this.focusGoal);
         this.focusSpread = this.spreadGoal;
+        this.focusDepth = this.depthGoal;
       }
     }
   }
@@ -238,10 +250,14 @@ export class Studio {
     const fovV = THREE.MathUtils.degToRad(this.camera.fov);
     const fovH = 2 * Math.atan(Math.tan(fovV / 2) * this.camera.aspect);
     const top = this.preset === 'top';
-    // fit ~2.3 m of height (a dancer with raised arms) and the group's width, with margins
-    const needH = top ? 2.6 + this.focusSpread : 2.5;
-    const needW = 1.6 + this.focusSpread;
-    const dist = Math.max(needH / 2 / Math.tan(fovV / 2), needW / 2 / Math.tan(fovH / 2)) * 1.08;
+    // fit ~2.3 m of height (a dancer with raised arms) and the group's extent across the view,
+    // with margins; the group's extent along the view moves the camera back by half of it, so
+    // that the dancer nearest the camera fits too
+    const across = Math.abs(dir.x) > Math.abs(dir.z) ? this.focusDepth : this.focusSpread;
+    const along = top ? 0 : Math.abs(dir.x) > Math.abs(dir.z) ? this.focusSpread : this.focusDepth;
+    const needH = top ? 2.6 + Math.max(this.focusSpread, this.focusDepth) : 2.5;
+    const needW = 1.6 + (top ? this.focusSpread : across);
+    const dist = Math.max(needH / 2 / Math.tan(fovV / 2), needW / 2 / Math.tan(fovH / 2)) * 1.08 + along / 2;
     const target = this.focus.clone();
     if (this.mirror) target.x = -target.x;
     if (top) target.y = 0;
@@ -263,9 +279,11 @@ export class Studio {
   /** Draws the scene if anything changed since the last drawing; returns whether it drew. */
   render(now) {
     // the camera follows the group gently
-    if (this.focus.distanceToSquared(this.focusGoal) > 1e-8 || Math.abs(this.focusSpread - this.spreadGoal) > 1e-4) {
+    if (this.focus.distanceToSquared(this.focusGoal) > 1e-8 || Math.abs(this.focusSpread - this.spreadGoal) > 1e-4 ||
+        Math.abs(this.focusDepth - this.depthGoal) > 1e-4) {
       this.focus.lerp(this.focusGoal, 0.06);
       this.focusSpread += (this.spreadGoal - this.focusSpread) * 0.06;
+      this.focusDepth += (this.depthGoal - this.focusDepth) * 0.06;
     }
     if (this.preset !== 'free') {
       const to = this.#presetPose();
