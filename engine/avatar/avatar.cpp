@@ -59,12 +59,15 @@ struct Weights {
 
 // A polyline through joint positions. Segment k (points k -> k+1) is driven by drivers[k]; before
 // point 0 by `pre`, beyond the last point by `post`. At each point the two drivers on either side
-// are blended with a smoothstep over +-blend[k] metres of arc length.
+// are blended with a smoothstep over +-blend[k] metres of arc length around s[k] + shift[k]
+// (shift empty: 0). A negative shift moves the blend into the parent's side of the joint, so that
+// the limb beyond the joint moves rigidly with its bone and keeps its thickness.
 struct Chain {
   std::vector<glm::vec3> p;
   std::vector<J> drivers;
   J pre = J::hips, post = J::hips;
   std::vector<float> blend;
+  std::vector<float> shift;
   std::vector<float> s;  // arc length at each point
 
   void finish() {
@@ -105,8 +108,9 @@ struct Chain {
     Weights w(base);
     for (std::size_t k = 0; k < p.size(); ++k) {
       const float h = blend[k];
-      if (h <= 0.0f || std::abs(x - s[k]) >= h) continue;
-      const float t = smoothstep(-h, h, x - s[k]);
+      const float c = s[k] + (k < shift.size() ? shift[k] : 0.0f);
+      if (h <= 0.0f || std::abs(x - c) >= h) continue;
+      const float t = smoothstep(-h, h, x - c);
       Weights a(driver_left(k)), b(driver_right(k));
       return a.mix(b, t);
     }
@@ -416,9 +420,9 @@ struct Body {
     const Row rows[] = {
         {0.830f, 0.030f, 0.035f, 0.040f, 0.000f, 2.0f},
         {0.848f, 0.065f, 0.050f, 0.060f, 0.000f, 2.2f},
-        {0.878f, 0.136f, 0.072f, 0.088f, -0.004f, 2.3f},
-        {0.915f, 0.156f, 0.080f, 0.098f, -0.008f, 2.4f},
-        {0.955f, 0.155f, 0.080f, 0.098f, -0.010f, 2.4f},
+        {0.878f, 0.132f, 0.072f, 0.088f, -0.004f, 2.3f},
+        {0.915f, 0.151f, 0.080f, 0.098f, -0.008f, 2.4f},
+        {0.955f, 0.150f, 0.080f, 0.098f, -0.010f, 2.4f},
         {1.000f, 0.136f, 0.074f, 0.084f, -0.010f, 2.4f},
         {1.050f, 0.110f, 0.066f, 0.068f, -0.008f, 2.3f},  // the waist
         {1.110f, 0.116f, 0.070f, 0.071f, -0.008f, 2.3f},
@@ -659,8 +663,10 @@ struct Body {
 
   void arm(Side side) {
     const skeleton::ArmJoints a = skeleton::arm(side);
-    const Chain c = chain({at(a.upper), at(a.lower), at(a.hand)}, {a.upper, a.lower}, a.shoulder,
-                          a.hand, {0.05f * k, 0.04f * k, 0.02f * k});
+    // the shoulder's blend lies inside the shoulder (the arm beyond the joint is rigid)
+    Chain c = chain({at(a.upper), at(a.lower), at(a.hand)}, {a.upper, a.lower}, a.shoulder, a.hand,
+                    {0.035f * k, 0.04f * k, 0.02f * k});
+    c.shift = {-0.03f * k};
     const float L0 = c.s[1], L1 = c.s[2] - c.s[1];
     struct Row {
       int seg;
@@ -803,8 +809,10 @@ struct Body {
   void leg(Side side) {
     const skeleton::LegJoints l = skeleton::leg(side);
     const bool left = side == Side::left;
-    const Chain c = chain({at(l.upper), at(l.lower), at(l.foot)}, {l.upper, l.lower}, J::hips,
-                          l.foot, {0.05f * k, 0.05f * k, 0.025f * k});
+    // the hip's blend lies inside the pelvis (the thigh below the joint is rigid)
+    Chain c = chain({at(l.upper), at(l.lower), at(l.foot)}, {l.upper, l.lower}, J::hips, l.foot,
+                    {0.04f * k, 0.05f * k, 0.025f * k});
+    c.shift = {-0.04f * k};
     const float L0 = c.s[1], L1 = c.s[2] - c.s[1];
     struct Row {
       int seg;

@@ -3,10 +3,15 @@
 // The body is built from swept superelliptic cross-sections along each bone chain (torso, neck,
 // head, arms, palms, separate finger and thumb phalanges, legs, feet with a toe segment), with
 // per-ring weights blended smoothly across each joint so that knees, elbows, shoulders, wrists,
-// knuckles and the ball of the foot bend without tearing. Proportions come from the skeleton
-// (default_dancer() gives a 1.68 m classical dancer); cross-section sizes are the default dancer's
-// scaled by the skeleton's height. Materials are plain metallic-roughness PBR: skin, leotard,
-// tights, pointe shoes, hair. No textures, no downloaded assets.
+// knuckles and the ball of the foot bend without tearing; at the hips and the shoulders the blend
+// lies on the parent's side of the joint (inside the pelvis, inside the shoulder), so that the
+// thigh and the upper arm keep their thickness however far they move. Proportions come from the
+// skeleton (default_dancer() gives a 1.68 m classical dancer: a waist, a bust, the trapezius
+// falling from the neck to the shoulders, a face with eyes and brows); cross-section sizes are
+// the default dancer's scaled by the skeleton's height. Materials are plain metallic-roughness
+// PBR: skin, leotard, tights, pointe shoes, hair (also the eyes and brows). The leotard's leg
+// line is cut on the thigh's own surface, so that it moves with the thigh and nothing of the leg
+// shows through the leotard. No textures, no downloaded assets.
 //
 // Model layout (a contract for exporters that add animations):
 //   nodes[i] for i < kJointCount is joint JointId(i), named with its VRM name, child of its

@@ -131,6 +131,43 @@ bool exposed(const std::vector<glm::vec3>& p, const Tri& t, const std::vector<Tr
   return true;
 }
 
+// How much of a limb's thickness survives at a joint the pose bends: the thinnest the limb is
+// (the nearest of its vertices to the bone's axis) between `from` and `to` metres beyond the
+// joint along the bone, posed against rest. The limb's vertices are those its own joint
+// dominates.
+float thickness_kept(const Mesh& m, const skeleton::Skeleton& s, const Rotations& pose, J limb,
+                     J child, float from, float to) {
+  const auto rest = skeleton::rest_positions(s);
+  const std::vector<glm::vec3> p = skin(m, s, pose);
+  // posed joint positions: skin a point weighted wholly to the joint
+  Mesh probe;
+  probe.positions = {rest[index(limb)], rest[index(child)]};
+  probe.weights = {glm::vec4(1, 0, 0, 0), glm::vec4(1, 0, 0, 0)};
+  probe.joints = {{static_cast<std::uint8_t>(limb), 0, 0, 0},
+                  {static_cast<std::uint8_t>(limb), 0, 0, 0}};
+  const std::vector<glm::vec3> j = skin(probe, s, pose);
+  const glm::vec3 a0 = rest[index(limb)], d0 = glm::normalize(rest[index(child)] - a0);
+  const glm::vec3 a1 = j[0], d1 = glm::normalize(j[1] - j[0]);
+  float r0 = 1e9f, r1 = 1e9f;
+  for (std::size_t v = 0; v < m.positions.size(); ++v) {
+    float best = 0.0f;
+    int at = 0;
+    for (int k = 0; k < 4; ++k) {
+      if (m.weights[v][k] > best) {
+        best = m.weights[v][k];
+        at = k;
+      }
+    }
+    if (static_cast<J>(m.joints[v][at]) != limb) continue;
+    const float along = glm::dot(m.positions[v] - a0, d0);
+    if (along < from || along > to) continue;
+    r0 = std::min(r0, glm::length((m.positions[v] - a0) - along * d0));
+    const float along1 = glm::dot(p[v] - a1, d1);
+    r1 = std::min(r1, glm::length((p[v] - a1) - along1 * d1));
+  }
+  return r1 / r0;
+}
+
 bool arm_joint(J j) {
   return (j >= J::leftShoulder && j <= J::rightHand && j != J::leftShoulder &&
           j != J::rightShoulder) ||
@@ -517,6 +554,23 @@ TEST_F(AvatarTest, TheShouldersStayDownWhenTheArmsRise) {
                                          << ") is not below the shoulder line beside the neck ("
                                          << neck_side << ")";
     }
+  }
+}
+
+// Clean skinning at the hips and the shoulders: a limb bent far from the bind pose (the thigh in
+// arabesque, à la seconde and devant at 90°, the upper arm in bras bas and raised en haut) keeps
+// at least 85 % of its thickness in the first 8 cm beyond the joint (linear blending across the
+// joint pinched the thigh to about 55 % and the raised arm to about 60 %).
+TEST_F(AvatarTest, HipsAndShouldersKeepTheirThicknessWhenBent) {
+  for (Leg how : {Leg::arabesque, Leg::a_la_seconde, Leg::devant}) {
+    const float kept = thickness_kept(*mesh_, *dancer_, right_leg(how), J::rightUpperLeg,
+                                      J::rightLowerLeg, 0.0f, 0.08f);
+    EXPECT_GT(kept, 0.85f) << "thigh, leg " << static_cast<int>(how);
+  }
+  for (float raise : {-75.0f, 70.0f, 85.0f}) {
+    const float kept = thickness_kept(*mesh_, *dancer_, arms(raise, 15.0f, 20.0f), J::leftUpperArm,
+                                      J::leftLowerArm, 0.0f, 0.08f);
+    EXPECT_GT(kept, 0.85f) << "upper arm raised " << raise << "°";
   }
 }
 
