@@ -57,6 +57,9 @@ const scores = readdirSync(join(repo, 'scores')).filter((f) => f.endsWith('.bmn'
 let server;
 let browser;
 let web;
+let context;
+let page;
+const errors = [];
 
 before(async () => {
   const vendor = join(repo, 'web-viewer', 'vendor', 'three', 'three.module.js');
@@ -71,9 +74,15 @@ before(async () => {
   mkdirSync(artifacts, { recursive: true });
   server = await startServer([], { bundled: join(repo, 'scores'), web });
   browser = await chromium.launch({ executablePath: CHROMIUM, headless: true, args: ARGS });
+  // one page for every score (the page's modules and the avatar come from its cache)
+  context = await browser.newContext({ viewport: { width: WIDTH, height: HEIGHT }, deviceScaleFactor: 1 });
+  page = await context.newPage();
+  page.on('console', (m) => { if (m.type() === 'error') errors.push(`console: ${m.text()}`); });
+  page.on('pageerror', (e) => errors.push(`pageerror: ${e.message}`));
 });
 
 after(async () => {
+  if (context) await context.close();
   if (browser) await browser.close();
   if (server) await server.stop();
   if (web) rmSync(web, { recursive: true, force: true });
@@ -292,54 +301,46 @@ for (const score of scores) {
     });
     assert.equal(r.status, 201, `room on the bundled score ${id}: ${await r.clone().text()}`);
     const room = (await r.json()).id;
-    const context = await browser.newContext({ viewport: { width: WIDTH, height: HEIGHT }, deviceScaleFactor: 1 });
-    try {
-      const page = await context.newPage();
-      const errors = [];
-      page.on('console', (m) => { if (m.type() === 'error') errors.push(`console: ${m.text()}`); });
-      page.on('pageerror', (e) => errors.push(`pageerror: ${e.message}`));
-      await page.goto(`${server.base}/?room=${room}&role=conductor&avatar=avatars/default.glb`);
-      await page.waitForFunction(() => {
-        const d = window.__arabesque;
-        return d && d.ready && d.sample && d.renders > 2 && d.room && d.room.studio.dancers.length > 0;
-      }, null, { timeout: 30000 });
-      // the picture alone: no buttons or name labels over the stage
-      await page.addStyleTag({ content: '.stage-tools, #name-labels, .stage-msg { display: none !important; }' });
-      const keyTimes = await page.evaluate(() => window.__arabesque.room.keyTimes);
-      assert.ok(keyTimes.length > 0, `${score} has key poses`);
-      const canvas = await page.$('#canvas-host canvas');
-      const log = [];
-      for (const k of pick(keyTimes.length)) {
-        const t = keyTimes[k];
-        await page.evaluate((time) => window.__arabesque.room.conn.send({ type: 'seek', time }), t);
-        await page.waitForFunction((want) => {
-          const s = window.__arabesque.sample;
-          return s && Math.abs(s.scoreTime - want) < 5e-4;
-        }, t, { timeout: 15000 });
-        const where = await page.evaluate(() => `${document.getElementById('now-bar').textContent}.${document.getElementById('now-count').textContent}`);
-        for (const view of VIEWS) {
-          // the preset camera at once, on the group's centre at once (not eased)
-          await page.evaluate((v) => {
-            const st = window.__arabesque.room.studio;
-            st.focus.copy(st.focusGoal);
-            st.focusSpread = st.spreadGoal;
-            st.focusDepth = st.depthGoal;
-            st.setPreset(v, false);
-          }, view);
-          const n = await page.evaluate(() => window.__arabesque.renders);
-          await page.waitForFunction((m) => window.__arabesque.renders >= m + 2, n);
-          const file = join(artifacts, `${score}-k${String(k).padStart(2, '0')}-${where.replace(/\s+/g, '')}-${view}.png`);
-          const png = await canvas.screenshot({ path: file });
-          const pass = await idPass(page);
-          log.push(check(basename(file, '.png'), view, png, pass));
-        }
+    errors.length = 0;
+    await page.goto(`${server.base}/?room=${room}&role=conductor&avatar=avatars/default.glb`);
+    await page.waitForFunction(() => {
+      const d = window.__arabesque;
+      return d && d.ready && d.sample && d.renders > 2 && d.room && d.room.studio.dancers.length > 0;
+    }, null, { timeout: 30000 });
+    // the picture alone: no buttons or name labels over the stage
+    await page.addStyleTag({ content: '.stage-tools, #name-labels, .stage-msg { display: none !important; }' });
+    const keyTimes = await page.evaluate(() => window.__arabesque.room.keyTimes);
+    assert.ok(keyTimes.length > 0, `${score} has key poses`);
+    const canvas = await page.$('#canvas-host canvas');
+    const log = [];
+    for (const k of pick(keyTimes.length)) {
+      const t = keyTimes[k];
+      await page.evaluate((time) => window.__arabesque.room.conn.send({ type: 'seek', time }), t);
+      await page.waitForFunction((want) => {
+        const s = window.__arabesque.sample;
+        return s && Math.abs(s.scoreTime - want) < 5e-4;
+      }, t, { timeout: 15000 });
+      const where = await page.evaluate(() => `${document.getElementById('now-bar').textContent}.${document.getElementById('now-count').textContent}`);
+      for (const view of VIEWS) {
+        // the preset camera at once, on the group's centre at once (not eased)
+        await page.evaluate((v) => {
+          const st = window.__arabesque.room.studio;
+          st.focus.copy(st.focusGoal);
+          st.focusSpread = st.spreadGoal;
+          st.focusDepth = st.depthGoal;
+          st.setPreset(v, false);
+        }, view);
+        const n = await page.evaluate(() => window.__arabesque.renders);
+        await page.waitForFunction((m) => window.__arabesque.renders >= m + 2, n);
+        const file = join(artifacts, `${score}-k${String(k).padStart(2, '0')}-${where.replace(/\s+/g, '')}-${view}.png`);
+        const png = await canvas.screenshot({ path: file });
+        const pass = await idPass(page);
+        log.push(check(basename(file, '.png'), view, png, pass));
       }
-      writeFileSync(join(artifacts, `${score}.json`), JSON.stringify(log, null, 1));
-      const failed = log.flatMap((l) => l.failures);
-      assert.deepEqual(failed, [], `${failed.length} failed checks in ${log.length} pictures`);
-      assert.deepEqual(errors, []);
-    } finally {
-      await context.close();
     }
+    writeFileSync(join(artifacts, `${score}.json`), JSON.stringify(log, null, 1));
+    const failed = log.flatMap((l) => l.failures);
+    assert.deepEqual(failed, [], `${failed.length} failed checks in ${log.length} pictures`);
+    assert.deepEqual(errors, []);
   });
 }
