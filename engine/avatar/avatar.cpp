@@ -556,20 +556,11 @@ struct Body {
     {
       const float base_y = head.y + 0.22f * top;
       const glm::vec3 root(head.x, base_y, head.z + 0.026f * hk + 0.074f * hk);
-      const Chain n = chain({root, root + glm::vec3(0, -0.014f * hk, 0.016f * hk)}, {J::head},
-                            J::head, J::head, {0.0f, 0.0f});
-      TubeSpec t2;
-      t2.chain = &n;
-      t2.sections = {{-0.010f * hk, 0.010f * hk, 0.010f * hk, 0.022f * hk, 0.008f * hk},
-                     {0.006f * hk, 0.009f * hk, 0.009f * hk, 0.016f * hk, 0.009f * hk},
-                     {0.016f * hk, 0.008f * hk, 0.008f * hk, 0.006f * hk, 0.008f * hk}};
-      t2.v_hint = glm::vec3(0, 1, 0);
-      t2.u_hint = glm::vec3(1, 0, 0);
-      t2.segments = 10;
-      t2.spacing = 0.006f * hk;
-      t2.cap_end = 0.005f * hk;
-      t2.material = constant(Material::skin);
-      tube(b, t2);
+      head_part({root, root + glm::vec3(0, -0.014f * hk, 0.016f * hk)},
+                {{-0.010f * hk, 0.010f * hk, 0.010f * hk, 0.022f * hk, 0.008f * hk},
+                 {0.006f * hk, 0.009f * hk, 0.009f * hk, 0.016f * hk, 0.009f * hk},
+                 {0.016f * hk, 0.008f * hk, 0.008f * hk, 0.006f * hk, 0.008f * hk}},
+                glm::vec3(1, 0, 0), 10, 0.006f * hk, 0.0f, 0.005f * hk, Material::skin);
     }
     // Eyes and brows (hair-coloured): the eyeline reads from a distance. Each eye is an almond
     // lying in the face's surface, its front 2 mm proud of it; each brow an arc above it. The face's
@@ -591,24 +582,15 @@ struct Body {
         const glm::vec3 along = glm::normalize(glm::cross(glm::vec3(0, 1, 0), n)) * side;
         const float half = 0.0135f * hk;
         const glm::vec3 centre = c - n * (0.0015f * hk);
-        const Chain e = chain({centre - along * half, centre + along * half}, {J::head}, J::head,
-                              J::head, {0.0f, 0.0f});
-        TubeSpec t2;
-        t2.chain = &e;
+        std::vector<Section> secs;
         for (int i = 0; i <= 6; ++i) {
           const float a = -1.0f + 2.0f * static_cast<float>(i) / 6.0f;
           const float r = std::sqrt(std::max(0.0f, 1.0f - a * a * 0.9f));
-          t2.sections.push_back(Section{half * (1.0f + a), 0.0040f * hk * r, 0.003f * hk * r,
-                                        0.0065f * hk * r, 0.0055f * hk * r});
+          secs.push_back(Section{half * (1.0f + a), 0.0040f * hk * r, 0.003f * hk * r,
+                                 0.0065f * hk * r, 0.0055f * hk * r});
         }
-        t2.v_hint = glm::vec3(0, 1, 0);
-        t2.u_hint = n;
-        t2.segments = 12;
-        t2.spacing = 0.003f * hk;
-        t2.cap_start = 0.002f * hk;
-        t2.cap_end = 0.002f * hk;
-        t2.material = constant(Material::hair);
-        tube(b, t2);
+        head_part({centre - along * half, centre + along * half}, std::move(secs), n, 12,
+                  0.003f * hk, 0.002f * hk, 0.002f * hk, Material::hair);
       }
       {
         std::vector<glm::vec3> pts;
@@ -619,21 +601,12 @@ struct Body {
           pts.push_back(c + n * (0.0004f * hk));
           if (i == 1) n_mid = n;
         }
-        const Chain br = chain(pts, {J::head, J::head}, J::head, J::head, {0.0f, 0.0f, 0.0f});
-        const float L = br.length();
-        TubeSpec t2;
-        t2.chain = &br;
-        t2.sections = {{0.0f, 0.0015f * hk, 0.0012f * hk, 0.0026f * hk, 0.0026f * hk},
-                       {0.3f * L, 0.0016f * hk, 0.0012f * hk, 0.0024f * hk, 0.0024f * hk},
-                       {L, 0.0010f * hk, 0.0008f * hk, 0.0010f * hk, 0.0010f * hk}};
-        t2.v_hint = glm::vec3(0, 1, 0);
-        t2.u_hint = n_mid;
-        t2.segments = 8;
-        t2.spacing = 0.004f * hk;
-        t2.cap_start = 0.0012f * hk;
-        t2.cap_end = 0.0008f * hk;
-        t2.material = constant(Material::hair);
-        tube(b, t2);
+        const float L = glm::distance(pts[0], pts[1]) + glm::distance(pts[1], pts[2]);
+        head_part(pts,
+                  {{0.0f, 0.0015f * hk, 0.0012f * hk, 0.0026f * hk, 0.0026f * hk},
+                   {0.3f * L, 0.0016f * hk, 0.0012f * hk, 0.0024f * hk, 0.0024f * hk},
+                   {L, 0.0010f * hk, 0.0008f * hk, 0.0010f * hk, 0.0010f * hk}},
+                  n_mid, 8, 0.004f * hk, 0.0012f * hk, 0.0008f * hk, Material::hair);
       }
     }
     // Classical bun high at the back of the head.
@@ -641,24 +614,35 @@ struct Body {
       const glm::vec3 centre = head + glm::vec3(0.0f, 0.62f * top, -0.090f * hk);
       const glm::vec3 axis = glm::normalize(glm::vec3(0.0f, 0.45f, -1.0f));
       const float r = 0.036f * hk;
-      const Chain n =
-          chain({centre - axis * r, centre + axis * r}, {J::head}, J::head, J::head, {0.0f, 0.0f});
-      TubeSpec t2;
-      t2.chain = &n;
+      std::vector<Section> secs;
       for (int i = 0; i <= 6; ++i) {
         const float a = -1.0f + 2.0f * static_cast<float>(i) / 6.0f;
         const float rr = r * std::sqrt(std::max(0.0f, 1.0f - a * a * 0.92f)) * 1.1f;
-        t2.sections.push_back({r + a * r * 0.9f, rr, rr, rr, rr});
+        secs.push_back({r + a * r * 0.9f, rr, rr, rr, rr});
       }
-      t2.v_hint = glm::vec3(0, 1, 0);
-      t2.u_hint = glm::vec3(1, 0, 0);
-      t2.segments = segs;
-      t2.spacing = 0.008f * hk;
-      t2.cap_start = 0.1f * r;
-      t2.cap_end = 0.1f * r;
-      t2.material = constant(Material::hair);
-      tube(b, t2);
+      head_part({centre - axis * r, centre + axis * r}, std::move(secs), glm::vec3(1, 0, 0), segs,
+                0.008f * hk, 0.1f * r, 0.1f * r, Material::hair);
     }
+  }
+
+  // A small part carried by the head (nose, eyes, brows, bun): a tube along `points` (v axis up,
+  // u toward u_hint), weighted wholly to the head.
+  void head_part(std::vector<glm::vec3> points, std::vector<Section> sections, glm::vec3 u_hint,
+                 int segments, float spacing, float cap_start, float cap_end, Material m) {
+    const std::size_t n = points.size();
+    const Chain c = chain(std::move(points), std::vector<J>(n - 1, J::head), J::head, J::head,
+                          std::vector<float>(n, 0.0f));
+    TubeSpec t;
+    t.chain = &c;
+    t.sections = std::move(sections);
+    t.v_hint = glm::vec3(0, 1, 0);
+    t.u_hint = u_hint;
+    t.segments = segments;
+    t.spacing = spacing;
+    t.cap_start = cap_start;
+    t.cap_end = cap_end;
+    t.material = constant(m);
+    tube(b, t);
   }
 
   void arm(Side side) {

@@ -23,25 +23,13 @@
 //     tights pixel in the trunk above the hip joints.
 import { test, before, after } from 'node:test';
 import assert from 'node:assert/strict';
-import { execFileSync } from 'node:child_process';
-import { cpSync, existsSync, mkdirSync, mkdtempSync, readdirSync, rmSync, writeFileSync } from 'node:fs';
-import { tmpdir } from 'node:os';
-import { basename, dirname, join, resolve } from 'node:path';
-import { fileURLToPath } from 'node:url';
-import { chromium } from 'playwright-core';
+import { mkdirSync, readdirSync, writeFileSync } from 'node:fs';
+import { basename, join } from 'node:path';
 import { PNG } from 'pngjs';
 
-import { startServer } from '../server/js/server.mjs';
+import { repo, startStudio } from './harness.mjs';
 
-const here = dirname(fileURLToPath(import.meta.url));
-const repo = resolve(here, '..', '..');
 const artifacts = process.env.ARABESQUE_POSE_ARTIFACTS || join(repo, 'tests', 'artifacts', 'poses');
-const CHROMIUM = process.env.CHROMIUM || '/usr/bin/chromium';
-const ARGS = [
-  '--headless', '--no-sandbox', '--disable-gpu', '--disable-background-networking',
-  '--disable-component-update', '--disable-sync', '--no-first-run',
-  '--use-angle=swiftshader', '--enable-unsafe-swiftshader',
-];
 const WHICH = process.env.ARABESQUE_POSES || '3';
 const VIEWS = ['audience', 'side'];
 // The page's size ($ARABESQUE_POSE_VIEWPORT, e.g. 1600x1200, for closer looks).
@@ -54,28 +42,18 @@ const scores = readdirSync(join(repo, 'scores')).filter((f) => f.endsWith('.bmn'
   .map((f) => basename(f, '.bmn'))
   .filter((n) => !process.env.ARABESQUE_POSE_SCORES || process.env.ARABESQUE_POSE_SCORES.split(',').some((p) => n.startsWith(p)));
 
+let studio;
 let server;
-let browser;
-let web;
 let context;
 let page;
 const errors = [];
 
 before(async () => {
-  const vendor = join(repo, 'web-viewer', 'vendor', 'three', 'three.module.js');
-  if (!existsSync(vendor)) throw new Error('web-viewer/vendor is missing: run `npm ci` in web-viewer/ (scripts/setup.sh does)');
-  web = mkdtempSync(join(tmpdir(), 'arabesque-poses-web-'));
-  cpSync(join(repo, 'web-viewer'), web, {
-    recursive: true,
-    filter: (src) => !src.includes(`${'/'}node_modules`) && !src.endsWith('/avatars'),
-  });
-  mkdirSync(join(web, 'avatars'), { recursive: true });
-  execFileSync(process.env.ARABESQUE_BIN, ['avatar', '-o', join(web, 'avatars', 'default.glb')]);
+  studio = await startStudio();
+  server = studio.server;
   mkdirSync(artifacts, { recursive: true });
-  server = await startServer([], { bundled: join(repo, 'scores'), web });
-  browser = await chromium.launch({ executablePath: CHROMIUM, headless: true, args: ARGS });
   // one page for every score (the page's modules and the avatar come from its cache)
-  context = await browser.newContext({ viewport: { width: WIDTH, height: HEIGHT }, deviceScaleFactor: 1 });
+  context = await studio.browser.newContext({ viewport: { width: WIDTH, height: HEIGHT }, deviceScaleFactor: 1 });
   page = await context.newPage();
   page.on('console', (m) => { if (m.type() === 'error') errors.push(`console: ${m.text()}`); });
   page.on('pageerror', (e) => errors.push(`pageerror: ${e.message}`));
@@ -83,9 +61,7 @@ before(async () => {
 
 after(async () => {
   if (context) await context.close();
-  if (browser) await browser.close();
-  if (server) await server.stop();
-  if (web) rmSync(web, { recursive: true, force: true });
+  if (studio) await studio.stop();
 });
 
 /** Indices of the key poses to draw out of n. */

@@ -8,26 +8,13 @@
 // Screenshots go to tests/artifacts/viewer/ (git-ignored).
 import { test, before, after, afterEach } from 'node:test';
 import assert from 'node:assert/strict';
-import { execFileSync } from 'node:child_process';
-import { cpSync, existsSync, mkdirSync, mkdtempSync, rmSync, writeFileSync } from 'node:fs';
-import { tmpdir } from 'node:os';
-import { dirname, join, resolve } from 'node:path';
-import { fileURLToPath } from 'node:url';
-import { chromium } from 'playwright-core';
+import { mkdirSync } from 'node:fs';
+import { join } from 'node:path';
 import { PNG } from 'pngjs';
 
-import { startServer } from '../server/js/server.mjs';
+import { repo, startStudio } from './harness.mjs';
 
-const here = dirname(fileURLToPath(import.meta.url));
-const repo = resolve(here, '..', '..');
 const artifacts = join(repo, 'tests', 'artifacts', 'viewer');
-const CHROMIUM = process.env.CHROMIUM || '/usr/bin/chromium';
-const ARGS = [
-  '--headless', '--no-sandbox', '--disable-gpu', '--disable-background-networking',
-  '--disable-component-update', '--disable-sync', '--no-first-run',
-  // software WebGL (SwiftShader through ANGLE): --disable-gpu alone leaves no WebGL
-  '--use-angle=swiftshader', '--enable-unsafe-swiftshader',
-];
 
 const BAD_SCORE = `bmn 1
 title "Broken"
@@ -73,24 +60,15 @@ frame B at 1
   arms fifth-en-bas
 `;
 
+let studio;
 let server;
 let browser;
-let web;
 let duet;
 
 before(async () => {
-  const vendor = join(repo, 'web-viewer', 'vendor', 'three', 'three.module.js');
-  if (!existsSync(vendor)) throw new Error('web-viewer/vendor is missing: run `npm ci` in web-viewer/ (scripts/setup.sh does)');
-  web = mkdtempSync(join(tmpdir(), 'arabesque-viewer-web-'));
-  cpSync(join(repo, 'web-viewer'), web, {
-    recursive: true,
-    filter: (src) => !src.includes(`${'/'}node_modules`) && !src.endsWith('/avatars'),
-  });
-  mkdirSync(join(web, 'avatars'), { recursive: true });
-  execFileSync(process.env.ARABESQUE_BIN, ['avatar', '-o', join(web, 'avatars', 'default.glb')]);
+  studio = await startStudio();
+  ({ server, browser } = studio);
   mkdirSync(artifacts, { recursive: true });
-  server = await startServer([], { bundled: join(repo, 'scores'), web });
-  browser = await chromium.launch({ executablePath: CHROMIUM, headless: true, args: ARGS });
   const r = await fetch(`${server.base}/api/scores`, {
     method: 'POST', headers: { 'content-type': 'text/plain' }, body: DUET,
   });
@@ -101,9 +79,7 @@ before(async () => {
 afterEach(closeAll);
 
 after(async () => {
-  if (browser) await browser.close();
-  if (server) await server.stop();
-  if (web) rmSync(web, { recursive: true, force: true });
+  if (studio) await studio.stop();
 });
 
 async function newRoom(scoreId) {
