@@ -647,10 +647,11 @@ struct Body {
 
   void arm(Side side) {
     const skeleton::ArmJoints a = skeleton::arm(side);
-    // the shoulder's blend lies inside the shoulder (the arm beyond the joint is rigid)
+    // the shoulder's blend lies mostly inside the shoulder (the arm beyond the joint is nearly
+    // rigid; its last 2.5 cm round the top of the shoulder in bras bas)
     Chain c = chain({at(a.upper), at(a.lower), at(a.hand)}, {a.upper, a.lower}, a.shoulder, a.hand,
-                    {0.035f * k, 0.04f * k, 0.02f * k});
-    c.shift = {-0.03f * k};
+                    {0.045f * k, 0.04f * k, 0.02f * k});
+    c.shift = {-0.02f * k};
     const float L0 = c.s[1], L1 = c.s[2] - c.s[1];
     struct Row {
       int seg;
@@ -836,13 +837,14 @@ struct Body {
     // The leotard's leg line is cut on the thigh, so that it moves with the thigh: above it the
     // top of the leg is leotard (where it meets the pelvis, and wherever the raised thigh shows
     // its top). Arc length below the hip joint per direction: level with the hip joint outside,
-    // through the fold of the groin in front, at the crotch inside, under the buttock behind.
+    // through the fold of the groin in front, under the buttock behind, and short inside, where
+    // the pelvis carries the crotch (a raised thigh takes no flap of leotard with it).
     const float kk = k;
     t.boundary = [=](float theta) {
       const float c = std::cos(theta), f = std::sin(theta);
       const float outer = c > 0.0f ? c * c : 0.0f, inner = c < 0.0f ? c * c : 0.0f;
       const float front = f > 0.0f ? f * f : 0.0f, back = f < 0.0f ? f * f : 0.0f;
-      return (0.010f * outer + 0.040f * front + 0.080f * inner + 0.075f * back) * kk;
+      return (0.010f * outer + 0.040f * front + 0.035f * inner + 0.060f * back) * kk;
     };
     t.material = [](const VertexInfo& v) { return v.beyond ? Material::tights : Material::leotard; };
     tube(b, t);
