@@ -14,7 +14,8 @@ endif()
 
 # Key poses of every bundled score drawn from the audience and the side with the default
 # avatar, each picture checked (tests/viewer/poses.test.mjs). In ctest one key pose per score
-# (the middle one), about a minute; every key pose (about ten minutes):
+# (the middle one): 16 pictures, 80-95 s on the shared two-core machine; every key pose (250
+# pictures, about ten minutes):
 #   ARABESQUE_POSES=all ARABESQUE_POSE_ARTIFACTS=build/artifacts/poses \
 #   ARABESQUE_BIN=build/server/arabesque node --test tests/viewer/poses.test.mjs
 # Pictures: build/artifacts/poses/*.png (the ctest run), tests/artifacts/poses/ by default.
