@@ -140,9 +140,15 @@ namespace {
 
 // Largest rotation between two frames of one joint, in degrees.
 double step_deg(const nlohmann::json& a, const nlohmann::json& b) {
-  double dot = 0;
-  for (int i = 0; i < 4; ++i) dot += a[i].get<double>() * b[i].get<double>();
-  dot = std::min(1.0, std::abs(dot));
+  // the JSON's 6 decimals leave |q| a little off 1: normalise, or identical rotations would
+  // measure up to a few hundredths of a degree apart
+  double dot = 0, na = 0, nb = 0;
+  for (int i = 0; i < 4; ++i) {
+    dot += a[i].get<double>() * b[i].get<double>();
+    na += a[i].get<double>() * a[i].get<double>();
+    nb += b[i].get<double>() * b[i].get<double>();
+  }
+  dot = std::min(1.0, std::abs(dot) / std::sqrt(na * nb));
   return 2.0 * std::acos(dot) * 180.0 / 3.141592653589793;
 }
 
