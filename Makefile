@@ -4,7 +4,8 @@
 #               + UBSan and ThreadSanitizer builds, the service's black-box tests included; a
 #               short fuzz run)
 # Other targets: build, asan, tsan, fuzz (long libFuzzer run), fuzz-smoke, bench, load (the
-# capacity run, ~25 min: tests/load/capacity.mjs), clean.
+# capacity run, ~25 min: tests/load/capacity.mjs), poses (every key pose of every bundled score
+# rendered from the front and the side into build/artifacts/poses, ~10 min), clean.
 
 JOBS        ?= $(shell nproc)
 BUILD       ?= build
@@ -14,7 +15,7 @@ TSAN_BUILD  ?= build-tsan
 FUZZ_SECONDS ?= 600
 CMAKE_GEN   := -G Ninja
 
-.PHONY: all setup build asan tsan test test-plain test-asan test-tsan fuzz fuzz-smoke bench load run clean
+.PHONY: all setup build asan tsan poses test test-plain test-asan test-tsan fuzz fuzz-smoke bench load run clean
 
 all: build
 
@@ -82,6 +83,12 @@ bench: build
 # The service's capacity against the Node peer under arabesque-load (README, "Benchmarks").
 load: build
 	node tests/load/capacity.mjs --build $(BUILD)
+
+# Every key pose of every bundled score, from the audience and the side, in Chromium, each
+# picture checked (tests/viewer/poses.test.mjs); make test renders one pose per score.
+poses: build
+	ARABESQUE_POSES=all ARABESQUE_POSE_ARTIFACTS=$(CURDIR)/$(BUILD)/artifacts/poses \
+	  ARABESQUE_BIN=$(CURDIR)/$(BUILD)/server/arabesque node --test tests/viewer/poses.test.mjs
 
 run: build
 	$(BUILD)/server/arabesque serve

@@ -284,7 +284,11 @@ for (const score of scores) {
       return d && d.ready && d.sample && d.renders > 2 && d.room && d.room.studio.dancers.length > 0;
     }, null, { timeout: 30000 });
     // the picture alone: no buttons or name labels over the stage
-    await page.addStyleTag({ content: '.stage-tools, #name-labels, .stage-msg { display: none !important; }' });
+    // (through the CSSOM: the page's Content-Security-Policy refuses inline style elements)
+    await page.evaluate(() => {
+      for (const el of document.querySelectorAll('.stage-tools, #name-labels, .stage-msg'))
+        el.style.setProperty('display', 'none', 'important');
+    });
     const keyTimes = await page.evaluate(() => window.__arabesque.room.keyTimes);
     assert.ok(keyTimes.length > 0, `${score} has key poses`);
     const canvas = await page.$('#canvas-host canvas');
