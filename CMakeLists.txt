@@ -21,7 +21,10 @@ if(ARABESQUE_SANITIZE)
   add_link_options(-fsanitize=address,undefined)
 endif()
 if(ARABESQUE_TSAN)
-  add_compile_options(-fsanitize=thread -fno-omit-frame-pointer)
+  # -Wno-tsan: GCC warns at every std::atomic_thread_fence (asio's fenced blocks), which
+  # ThreadSanitizer does not model; asio's handler hand-offs also go through its mutexes, which it
+  # does model
+  add_compile_options(-fsanitize=thread -fno-omit-frame-pointer -Wno-tsan)
   add_link_options(-fsanitize=thread)
 endif()
 if(ARABESQUE_FUZZ)

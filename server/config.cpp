@@ -156,23 +156,19 @@ Config parse_config(int argc, char** argv, int first,
     }
     if (hit) {
       hit->value = value;
-    } else if (arg == "--allowed-host") {
-      if (!flag_hosts) c.allowed_hosts.clear();  // flags replace the environment's list
-      flag_hosts = true;
-      if (value.empty()) {
-        c.error = "--allowed-host needs a value";
-        return c;
-      }
-      c.allowed_hosts.push_back(value);
-    } else {
-      if (!flag_origins) c.origins.clear();  // flags replace the environment's list
-      flag_origins = true;
-      if (value.empty()) {
-        c.error = "--origin needs a value";
-        return c;
-      }
-      c.origins.push_back(value);
+      continue;
     }
+    // the repeatable flags: the first one replaces the environment's list
+    const bool hosts = arg == "--allowed-host";
+    bool& first_seen = hosts ? flag_hosts : flag_origins;
+    std::vector<std::string>& list = hosts ? c.allowed_hosts : c.origins;
+    if (!first_seen) list.clear();
+    first_seen = true;
+    if (value.empty()) {
+      c.error = arg + " needs a value";
+      return c;
+    }
+    list.push_back(value);
   }
   auto get = [&](const char* flag) -> const std::optional<std::string>& {
     for (auto& x : s)

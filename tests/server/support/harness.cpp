@@ -9,6 +9,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -101,6 +102,14 @@ ServerProcess::ServerProcess(const std::string& data_dir, std::vector<std::strin
 
 ServerProcess::~ServerProcess() {
   if (pid_ > 0) stop(SIGKILL);
+  // a sanitizer build of the server reports into its log: such a report fails the test run
+  const std::string l = log();
+  if (l.find("WARNING: ThreadSanitizer") != std::string::npos ||
+      l.find("ERROR: AddressSanitizer") != std::string::npos ||
+      l.find("ERROR: LeakSanitizer") != std::string::npos || l.find("runtime error:") != std::string::npos) {
+    std::fprintf(stderr, "the server under test reported a sanitizer error:\n%s\n", l.c_str());
+    std::abort();
+  }
   std::error_code ec;
   std::filesystem::remove(log_path_, ec);
 }
