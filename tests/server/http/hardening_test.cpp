@@ -123,6 +123,11 @@ TEST(Hardening, IdleConnectionsDoNotStarveHealthChecksOrJoins) {
 }
 
 TEST(Hardening, OutOfFileDescriptorsBacksOffAndSaysSo) {
+#if defined(__SANITIZE_ADDRESS__)
+  // UBSan's vptr check probes memory through a pipe; with no descriptor left it reports every
+  // virtual call as an invalid object. The plain and ThreadSanitizer builds run this test.
+  GTEST_SKIP() << "the sanitizer runtime itself needs free file descriptors";
+#endif
   TempDir data;
   ServerProcess s(data.path(), {"--threads", "1"}, {}, 96);
   EXPECT_NE(s.log().find("open-files limit is 96"), std::string::npos) << s.log();
