@@ -67,12 +67,13 @@ test-plain: build
 	ctest --test-dir $(BUILD) --output-on-failure -j $(JOBS)
 
 test-asan: asan
-	ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
+	ARABESQUE_SANITIZED=1 ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 \
+	  UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
 	  ctest --test-dir $(ASAN_BUILD) --output-on-failure -j $(JOBS) -LE 'viewer|load'
 
 # The C++ black-box service tests against the ThreadSanitizer build (halts on the first race).
 test-tsan: tsan
-	TSAN_OPTIONS=halt_on_error=1:second_deadlock_stack=1 \
+	ARABESQUE_SANITIZED=1 TSAN_OPTIONS=halt_on_error=1:second_deadlock_stack=1 \
 	  ctest --test-dir $(TSAN_BUILD) --output-on-failure -j $(JOBS) -L server -LE node
 
 test: test-plain test-asan test-tsan fuzz-smoke

@@ -7,6 +7,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
 #include <map>
 #include <thread>
 
@@ -303,6 +304,10 @@ TEST(WsShards, EveryRoomOnEveryShardStreamsOneFramePerTickToAllItsSockets) {
     const double d = std::fabs(a - b);
     return std::min(d, period - d);
   };
+  // Under a sanitizer (ARABESQUE_SANITIZED, set by make test-asan and test-tsan) a tick runs
+  // several times slower and the phases smear: the spread is a timing property of the plain
+  // build, the bytes and indices above hold everywhere.
+  if (std::getenv("ARABESQUE_SANITIZED")) return;
   EXPECT_GT(circular(phase_us[0], phase_us[1]), period / 6);
   EXPECT_GT(circular(phase_us[1], phase_us[2]), period / 6);
   EXPECT_GT(circular(phase_us[0], phase_us[2]), period / 6);
