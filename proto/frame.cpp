@@ -198,4 +198,12 @@ void FrameView::rotations(std::size_t dancer, std::span<Quat> out) const noexcep
   }
 }
 
+std::uint16_t frame_flags(std::span<const std::uint8_t> bytes) noexcept {
+  return bytes.size() < kFrameHeaderSize ? 0 : get<std::uint16_t>(bytes.data() + kOffFlags);
+}
+
+void set_frame_flags(std::span<std::uint8_t> bytes, std::uint16_t flags) noexcept {
+  if (bytes.size() >= kFrameHeaderSize) put(bytes.data() + kOffFlags, flags);
+}
+
 }  // namespace proto

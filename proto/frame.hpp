@@ -128,4 +128,10 @@ inline constexpr std::size_t kAnyJointCount = 0;
 DecodeResult decode_frame(std::span<const std::uint8_t> bytes,
                           std::size_t expected_joint_count) noexcept;
 
+// The flags of an encoded frame, read or changed in place without decoding the rest (a server
+// that writes one shared frame to many clients sets a bit for one of them on a copy). A span
+// shorter than kFrameHeaderSize reads as 0 and is left unchanged.
+std::uint16_t frame_flags(std::span<const std::uint8_t> bytes) noexcept;
+void set_frame_flags(std::span<std::uint8_t> bytes, std::uint16_t flags) noexcept;
+
 }  // namespace proto

@@ -318,8 +318,7 @@ Response problem(unsigned status, std::string_view title, std::string_view detai
   return res;
 }
 
-std::size_t body_limit(std::string_view method, std::string_view target) {
-  const Match m = match(method, target);
+std::size_t body_limit(const Match& m) {
   return m.spec && m.spec->score_body ? kMaxScoreBody : kMaxOtherBody;
 }
 
@@ -451,13 +450,7 @@ void add_security_headers(Response& res) {
   }
 }
 
-bool answered_inline(std::string_view method, std::string_view target) {
-  const Match m = match(method, target);
-  return m.spec && m.spec->answered_inline;
-}
-
-Response handle(Service& s, const Request& req) {
-  const Match m = match(req.method_string(), req.target());
+Response handle(Service& s, const Request& req, const Match& m) {
   const bool write = req.method() == bhttp::verb::post || req.method() == bhttp::verb::put ||
                      req.method() == bhttp::verb::delete_;
   switch (m.route) {

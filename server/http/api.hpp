@@ -16,6 +16,7 @@
 #include <string>
 #include <string_view>
 
+#include "server/http/router.hpp"
 #include "server/service.hpp"
 
 namespace server::http {
@@ -32,16 +33,18 @@ inline constexpr std::size_t kMaxHeaderBytes = 16u * 1024u;       // request lin
 Response problem(unsigned status, std::string_view title, std::string_view detail,
                  unsigned version = 11, bool keep_alive = true, std::string_view type = {});
 
-// The answer to everything but a WebSocket upgrade.
-Response handle(Service& s, const Request& req);
+// The answer to everything but a WebSocket upgrade. `m` is match(req.method_string(),
+// req.target()), routed once by the caller.
+Response handle(Service& s, const Request& req, const Match& m);
 
 // Access rules shared with the WebSocket upgrade: a rejection, or nullopt when allowed.
 // `write`: the request changes something (needs the token when one is configured).
 std::optional<Response> check_access(const Service& s, const Request& req, bool write,
                                      std::string_view query_token = {});
 
-// The body limit for a request with this method and target (kMaxScoreBody or kMaxOtherBody).
-std::size_t body_limit(std::string_view method, std::string_view target);
+// The body limit of a routed request: kMaxScoreBody where its table row takes a score, else
+// kMaxOtherBody.
+std::size_t body_limit(const Match& m);
 
 // The request head, checked before anything else is done with it; a refusal (to be sent with
 // the connection closed) or nullopt:
@@ -65,10 +68,6 @@ std::string normalize_origin(std::string_view origin);
 // HTML a Content-Security-Policy (own origin only, the page's inline import map by its hash,
 // no framing) and X-Frame-Options DENY.
 void add_security_headers(Response& res);
-
-// Health and metrics routes are answered on the I/O thread (never queued behind the worker
-// pool's exports and compiles): true for /livez, /readyz and /metrics.
-bool answered_inline(std::string_view method, std::string_view target);
 
 // Exports: at most kMaxExportDancerFrames sampled poses (dancers x frames at the export's
 // frame rate) per export, past it 422 (urn:arabesque:problem:export-too-long); at most

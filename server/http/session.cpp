@@ -177,8 +177,9 @@ void Session::on_header(beast::error_code ec, std::size_t) {
   method_ = std::string(req.method_string());
   target_ = std::string(req.target());
   if (auto refused = check_head(service_, req)) return send(std::move(*refused));
-  if (reserve_ && !websocket::is_upgrade(req) &&
-      !answered_inline(req.method_string(), req.target())) {
+  match_ = match(req.method_string(), req.target());
+  const bool inline_route = match_.spec && match_.spec->answered_inline;
+  if (reserve_ && !websocket::is_upgrade(req) && !inline_route) {
     Response busy = problem(503, "Service Unavailable",
                             "the service has its maximum number of connections; retry shortly",
                             req.version(), false);
@@ -186,7 +187,7 @@ void Session::on_header(beast::error_code ec, std::size_t) {
     return send(std::move(busy));
   }
   if (websocket::is_upgrade(req)) return upgrade();
-  const std::size_t limit = body_limit(req.method_string(), req.target());
+  const std::size_t limit = body_limit(match_);
   if (parser_->content_length() && *parser_->content_length() > limit)
     return send(problem(413, "Content Too Large",
                         "the body is limited to " + std::to_string(limit) + " bytes", req.version(),
@@ -214,7 +215,7 @@ void Session::on_body(beast::error_code ec, std::size_t) {
   if (ec == beast::http::error::body_limit)
     return send(
         problem(413, "Content Too Large",
-                "the body is limited to " + std::to_string(body_limit(method_, target_)) + " bytes",
+                "the body is limited to " + std::to_string(body_limit(match_)) + " bytes",
                 parser_->get().version(), false));
   if (ec == beast::error::timeout || ec == net::error::eof || ec == net::error::connection_reset ||
       ec == beast::http::error::partial_message)
@@ -225,14 +226,14 @@ void Session::on_body(beast::error_code ec, std::size_t) {
 }
 
 void Session::dispatch_request() {
-  if (answered_inline(parser_->get().method_string(), parser_->get().target())) {
+  if (match_.spec && match_.spec->answered_inline) {
     // cheap and never blocking: answered here, so a busy worker pool cannot delay them
     const Request req = parser_->release();
-    return send(handle(service_, req));
+    return send(handle(service_, req, match_));
   }
   auto req = std::make_shared<Request>(parser_->release());
-  net::post(work_, [self = shared_from_this(), req] {
-    Response res = handle(self->service_, *req);
+  net::post(work_, [self = shared_from_this(), req, m = match_] {
+    Response res = handle(self->service_, *req, m);
     net::post(self->stream_.get_executor(),
               [self, res = std::move(res)]() mutable { self->send(std::move(res)); });
   });
@@ -241,7 +242,7 @@ void Session::dispatch_request() {
 void Session::upgrade() {
   const Request& req = parser_->get();
   const unsigned v = req.version();
-  const Match m = match(req.method_string(), req.target());
+  const Match& m = match_;
   if (m.route != Route::room_socket) {
     parser_->body_limit(kMaxOtherBody);
     if (!parser_->is_done())

@@ -32,6 +32,7 @@
 #include <optional>
 
 #include "server/http/api.hpp"
+#include "server/http/router.hpp"
 #include "server/service.hpp"
 
 namespace server::http {
@@ -101,6 +102,7 @@ class Session : public std::enable_shared_from_this<Session> {
   std::shared_ptr<Response> response_;
   std::string remote_;
   std::string method_, target_;  // of the current request, for the access log
+  Match match_;                  // the current request, routed once (server/http/router.hpp)
   std::chrono::steady_clock::time_point started_;
   bool idle_ = false;         // waiting for the next request
   bool reserve_ = false;      // admitted to a reserve place (health checks and upgrades only)

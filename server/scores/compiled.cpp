@@ -1,7 +1,7 @@
 #include "server/scores/compiled.hpp"
 
 #include <cmath>
-#include <cstring>
+#include <string_view>
 #include <unordered_set>
 
 #include <nlohmann/json.hpp>
@@ -18,21 +18,21 @@ using namespace engine;
 }  // namespace
 
 // Motion keeps data per key and per distinct pair of consecutive key poses (transitions between
-// the same two poses share their arcs): both are counted, pairs by the poses' rotations.
+// the same two poses share their arcs): both are counted, pairs by a hash of the two poses'
+// rotations (a collision only makes the estimate a pair smaller).
 std::size_t estimated_motion_bytes(const motion::Motion& m) {
+  auto pose_hash = [](const auto& local) {
+    return std::hash<std::string_view>{}(
+        std::string_view(reinterpret_cast<const char*>(local.data()), sizeof local));
+  };
   std::size_t keys = 0;
-  std::unordered_set<std::string> pairs;
+  std::unordered_set<std::size_t> pairs;
   for (std::size_t d = 0; d < m.dancer_count(); ++d) {
     const auto& track = m.dancer(d);
     keys += track.keys.size();
-    for (std::size_t k = 0; k + 1 < track.keys.size(); ++k) {
-      const auto& a = track.keys[k].pose.local;
-      const auto& b = track.keys[k + 1].pose.local;
-      std::string pair(sizeof a + sizeof b, '\0');
-      std::memcpy(pair.data(), a.data(), sizeof a);
-      std::memcpy(pair.data() + sizeof a, b.data(), sizeof b);
-      pairs.insert(std::move(pair));
-    }
+    for (std::size_t k = 0; k + 1 < track.keys.size(); ++k)
+      pairs.insert(pose_hash(track.keys[k].pose.local) * 31u +
+                   pose_hash(track.keys[k + 1].pose.local));
   }
   return keys * kBytesPerKey + pairs.size() * kBytesPerPair;
 }

@@ -20,15 +20,15 @@ auto recycled(Handler&& h) {
   return net::bind_allocator(net::recycling_allocator<void>(), std::forward<Handler>(h));
 }
 
-// The frame's flags (proto/README.md, offset 2, u16 little-endian).
 bool discontinuous(const rooms::Buffer& b) {
-  return b.size() >= 4 && ((b[2] | (b[3] << 8)) & proto::kFlagDiscontinuity) != 0;
+  return (proto::frame_flags(b) & proto::kFlagDiscontinuity) != 0;
 }
 
 // A copy of the shared frame with the discontinuity bit set, for one socket.
 std::shared_ptr<const rooms::Buffer> with_discontinuity(const rooms::Buffer& b) {
   auto copy = std::make_shared<rooms::Buffer>(b);
-  if (copy->size() >= 4) (*copy)[2] = static_cast<std::uint8_t>((*copy)[2] | proto::kFlagDiscontinuity);
+  proto::set_frame_flags(
+      *copy, static_cast<std::uint16_t>(proto::frame_flags(b) | proto::kFlagDiscontinuity));
   return copy;
 }
 }  // namespace

@@ -125,6 +125,22 @@ TEST(Frame, HeaderIsLittleEndianAtTheDocumentedOffsets) {
   EXPECT_EQ(Bytes(b.begin() + 41, b.begin() + 47), (Bytes{0xff, 0xff, 0xfe, 0x7f, 0xff, 0x3f}));
 }
 
+TEST(Frame, FlagsAreReadAndSetInPlace) {
+  const std::vector<Quat> rot(3, Quat{0, 0, 0, 1});
+  const proto::DancerPose pose{0, {0.0f, 1.0f, 0.0f}, rot};
+  Bytes b = encode({proto::kFlagPlaying, 7, 0.5, 1}, 3, std::span(&pose, 1));
+  EXPECT_EQ(proto::frame_flags(b), proto::kFlagPlaying);
+  proto::set_frame_flags(b, proto::kFlagPlaying | proto::kFlagDiscontinuity);
+  const auto d = proto::decode_frame(b, 3);
+  ASSERT_TRUE(d);
+  EXPECT_EQ(d.frame.header().flags, proto::kFlagPlaying | proto::kFlagDiscontinuity);
+  EXPECT_EQ(d.frame.header().frame_index, 7u) << "nothing else changed";
+  Bytes shorter(b.begin(), b.begin() + 27);
+  EXPECT_EQ(proto::frame_flags(shorter), 0u);
+  proto::set_frame_flags(shorter, 0xffff);
+  EXPECT_EQ(shorter, Bytes(b.begin(), b.begin() + 27));
+}
+
 TEST(Frame, EncodeWritesExactlyItsSizeAndNoMore) {
   proto::examples::Rng rng{12};
   const Owned o = random_poses(rng, 3, 51);
