@@ -188,8 +188,9 @@ std::vector<std::vector<KeyFrameSpec>> accumulate(const score::Score& s, const P
       if (std::holds_alternative<score::LocationSign>(st))
         for (std::size_t d = 0; d < s.header.dancers.size(); ++d)
           if (s.header.dancers[d].id == f.dancer) placed[d] = true;
-  for (std::size_t d = 0; d < current.size(); ++d)
-    if (!placed[d]) current[d].location_x = default_location_x(d, current.size());
+  const auto unplaced = static_cast<std::size_t>(std::count(placed.begin(), placed.end(), false));
+  for (std::size_t d = 0, i = 0; d < current.size(); ++d)
+    if (!placed[d]) current[d].location_x = default_location_x(i++, unplaced);
   for (const score::Frame& f : s.frames) {
     std::size_t d = 0;
     while (d < s.header.dancers.size() && s.header.dancers[d].id != f.dancer) ++d;

@@ -101,8 +101,9 @@ struct KeyFrameSpec {
   PoseSpec spec;
 };
 
-// Dancers whose score has no `location` at all are not left on one spot: dancer i of n stands at
-// x = (i - (n - 1) / 2) x kDefaultSpacingM on the front line (one dancer stays at the centre).
+// Dancers whose score has no `location` at all are not left on one spot: the i-th of the n
+// unplaced dancers (header order) stands at x = (i - (n - 1) / 2) x kDefaultSpacingM on the front
+// line (one unplaced dancer stays at the centre); placed dancers are not counted.
 // Two dancers with their arms in second span about 1.6 m; 2 m leaves a little air between them.
 inline constexpr float kDefaultSpacingM = 2.0f;
 float default_location_x(std::size_t dancer, std::size_t dancers);

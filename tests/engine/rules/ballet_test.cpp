@@ -422,6 +422,13 @@ TEST(Duet, DancersWithoutALocationArePlacedApart) {
   EXPECT_NEAR(P(placed.world[0][0], J::hips).x, 0.3f, 1e-4f);
   const Solved solo = solve_text("bmn 1\nbar 1\nframe at 1\n  arms second\n");
   EXPECT_NEAR(P(solo.world[0][0], J::hips).x, 0.0f, 1e-4f);
+  // only the unplaced dancers are spread: one unplaced beside a placed one stays at the centre,
+  // not on the spot the spread would give her as the first of two (x = -1 m, beside B's -0.9 m)
+  const Solved mixed = solve_text(
+      "bmn 1\ndancer A \"One\"\ndancer B \"Two\"\nbar 1\nframe A at 1\n  arms second\n"
+      "frame B at 1\n  location -0.9 0\n");
+  EXPECT_NEAR(P(mixed.world[0][0], J::hips).x, 0.0f, 1e-4f);
+  EXPECT_NEAR(P(mixed.world[1][0], J::hips).x, -0.9f, 1e-4f);
 }
 
 }  // namespace
