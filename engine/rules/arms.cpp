@@ -131,6 +131,10 @@ void solve_arm(Ctx& c, Side s, float widen, glm::vec3* wrist_out) {
       // the palm faces the inside of the arm's curve, turned down by the preset for open arms
       const glm::vec3 inside = perpendicular(-(el - 0.5f * (shoulder + wrist)), fn, down);
       palm = perpendicular(glm::mix(inside, down, e.palm_down), fn, inside);
+      // a low oval (bras bas): the palms turn towards the body, so the curved fingers meet in
+      // front of the thighs instead of crossing
+      if (e.palm_back > 0.0f)
+        palm = perpendicular(glm::mix(palm, -(body * kFront), e.palm_back), fn, palm);
       if (e.hand_contact == score::HandContact::on_hip) palm = perpendicular(-outward, fn, down);
     }
     return Oriented{frame_rotation(c.sk.offset[I(aj.lower)], kFront, upper, flex_dir),

@@ -13,6 +13,29 @@ glm::vec3 turn_out(const glm::vec3& patella, const glm::vec3& up_leg, Side s, fl
   return axis_angle(up_leg, side_sign(s) * deg * kDeg) * patella;
 }
 
+// Both feet still placed by the named first position, standing flat: the knees close.
+bool stands_in_first(const Ctx& c) {
+  const auto& spec = c.spec;
+  if (!spec.feet || spec.plie || spec.releve) return false;
+  if (spec.feet->position != score::FeetPosition::first) return false;
+  return spec.ext[ext_index(score::Extremity::right_foot)].from_named_feet &&
+         spec.ext[ext_index(score::Extremity::left_foot)].from_named_feet;
+}
+
+// A straight leg's knee drawn back by `deg` past straight (away from `patella`), the hip and the
+// ankle kept: the knee leaves the hip-ankle line by the height of the triangle whose sides are
+// the two bones and whose angle at the knee is 180° - deg.
+glm::vec3 pulled_up_knee(const glm::vec3& hip, const glm::vec3& ankle, float upper, float lower,
+                         const glm::vec3& patella, float deg) {
+  const glm::vec3 axis = safe_normalize(ankle - hip, -kUp);
+  const glm::vec3 back = -perpendicular(patella, axis, patella);
+  const float inner = (180.0f - deg) * kDeg;
+  const float chord = std::sqrt(upper * upper + lower * lower - 2.0f * upper * lower * std::cos(inner));
+  const float along = (upper * upper - lower * lower + chord * chord) / (2.0f * chord);
+  const float off = std::sqrt(std::max(0.0f, upper * upper - along * along));
+  return hip + axis * (along * glm::length(ankle - hip) / chord) + back * off;
+}
+
 // A raised leg placed by a rule rather than by its sign: the ankle and the knee's direction.
 struct LegOverride {
   glm::vec3 ankle{0.0f};
@@ -119,6 +142,8 @@ void solve_leg(Ctx& c, Side s, FootPlan& p, float airborne_lift,
     const float sf = two_bone(hip, ankle, lm.upper, lm.lower, patella, knee);
     if (sf > kSupportShortTol && p.support)
       c.warn.add({WarningCode::support_unreachable, p.pos, lj.foot, sf, lm.reach()});
+    if (p.support && stands_in_first(c) && glm::length(ankle - hip) >= lm.reach() - kStraightLegTol)
+      knee = pulled_up_knee(hip, ankle, lm.upper, lm.lower, patella, pr.first_knee_hyperextension_deg);
     if (p.support) {
       // a bent supporting leg whose hip would have to turn out past its range: the knee comes
       // in by the excess (the knee no longer quite over the toes), rather than the hip breaking
@@ -154,7 +179,9 @@ void solve_leg(Ctx& c, Side s, FootPlan& p, float airborne_lift,
   bool knee_bent = false;
   {
     const glm::vec3 bend = perpendicular(shin, glm::normalize(thigh), glm::vec3(0.0f));
-    if (glm::length(bend) > 0.5f && angle_between_deg(thigh, shin) > kBentKneeDeg) {
+    // a knee drawn back past straight (pulled_up_knee) bends towards the patella: not a flexion
+    if (glm::length(bend) > 0.5f && angle_between_deg(thigh, shin) > kBentKneeDeg &&
+        glm::dot(bend, patella) < 0.0f) {
       patella = -bend;
       knee_bent = true;
     }

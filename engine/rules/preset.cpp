@@ -9,11 +9,12 @@ using score::StavePoint;
 
 constexpr std::size_t idx(ArmPosition p) { return static_cast<std::size_t>(p); }
 
-ArmTarget rounded(double h, double w, Depth d, float elbow_deg, float palm_down = 0.0f) {
-  return {StavePoint{h, w, d}, ArmShape::rounded, palm_down, elbow_deg};
+ArmTarget rounded(double h, double w, Depth d, float elbow_deg, float palm_down = 0.0f,
+                  float palm_back = 0.0f) {
+  return {StavePoint{h, w, d}, ArmShape::rounded, palm_down, palm_back, elbow_deg};
 }
 ArmTarget straight(double h, double w, Depth d) {
-  return {StavePoint{h, w, d}, ArmShape::straight, 1.0f, 0.0f};
+  return {StavePoint{h, w, d}, ArmShape::straight, 1.0f, 0.0f, 0.0f};
 }
 
 // The elbow of each rounded position (degrees): one angle cannot serve them all on an arm of
@@ -50,8 +51,8 @@ void fill_arms(Preset& p, const Elbows& e) {
   auto& a = p.arms;
   // fifth en bas: an oval low in front of the thighs, the hands a little away from them; the
   // wrists at shoulder width so the curved hands end a few centimetres apart (seed §5.3 g)
-  a[idx(ArmPosition::fifth_en_bas)] = {rounded(2.7, 0.23, Depth::front, e.bas),
-                                       rounded(2.7, 0.23, Depth::front, e.bas)};
+  a[idx(ArmPosition::fifth_en_bas)] = {rounded(2.7, 0.17, Depth::front, e.bas, 0.0f, 0.7f),
+                                       rounded(2.7, 0.17, Depth::front, e.bas, 0.0f, 0.7f)};
   // first: hands at the sides, finger-tips near the outside of the thighs
   a[idx(ArmPosition::first)] = {rounded(2.68, 0.38, Depth::front, e.first),
                                 rounded(2.68, 0.38, Depth::front, e.first)};

@@ -22,6 +22,7 @@ struct ArmTarget {
   score::StavePoint point;  // wrist position, as an extremity sign would write it
   ArmShape shape = ArmShape::rounded;
   float palm_down = 0.0f;   // 0: palm faces the inside of the arm's curve; 1: palm faces down
+  float palm_back = 0.0f;   // 0: as palm_down says; 1: palm faces the body (a low oval's hands)
   float elbow_deg = 0.0f;   // rounded: the elbow's angle in this position (0: Preset::rounded_deg)
 };
 
@@ -50,6 +51,10 @@ struct Preset {
   float demi_plie_knee_deg = 60.0f;     // at most; less where the heels would leave the floor
   float grand_plie_knee_deg = 125.0f;  // heels rise (half way) except in second position
   float grand_plie_second_knee_deg = 90.0f;
+  // straight supporting legs in first position: the knees pulled up and drawn back by this much
+  // past straight, which on turned-out legs closes them (the back of the knee faces the other
+  // leg); in third and fifth the crossed legs already bring the knees together
+  float first_knee_hyperextension_deg = 8.0f;
   float demi_pointe_foot_deg = 66.0f;   // demi-pointe: the foot (ankle to ball) this steep from
                                         // the floor (a demi-pointe is 50-70°); the toes stay flat.
                                         // Below 66° a sudden pirouette's take-off breaks motion's

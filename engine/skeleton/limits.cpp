@@ -80,8 +80,9 @@ Spec spec_for(J j) {
       return {X, {-115, 30}, {-30, 55}, {-45, 40}, {-150, 55}, {-40, 100}, {-100, 35},
               "extension + / abduction + / internal rotation +"};
     case J::leftLowerLeg:
-      // a: +X flexes the knee; twist: internal tibial rotation +
-      return {X, {-5, 135}, {-2, 2}, {-10, 10}, {-5, 150}, {-2, 2}, {-12, 10},
+      // a: +X flexes the knee; twist: internal tibial rotation +. A trained dancer's knee draws
+      // back up to 10° past straight (the ballet profile; the rules use 8° in first position)
+      return {X, {-5, 135}, {-2, 2}, {-10, 10}, {-10, 150}, {-2, 2}, {-12, 10},
               "flexion + / none / internal rotation +"};
     case J::leftFoot:
       // twist axis is the shin; a: +X plantar flexion (points the foot); b: inversion/eversion;

@@ -21,7 +21,7 @@ const ARGS = [
 ];
 
 /** Resolves to {server, browser, web, stop()}; stop() closes the browser and the server. */
-export async function startStudio() {
+export async function startStudio({ bundled = join(repo, 'scores') } = {}) {
   const vendor = join(repo, 'web-viewer', 'vendor', 'three', 'three.module.js');
   if (!existsSync(vendor)) throw new Error('web-viewer/vendor is missing: run `npm ci` in web-viewer/ (scripts/setup.sh does)');
   const web = mkdtempSync(join(tmpdir(), 'arabesque-viewer-web-'));
@@ -38,7 +38,7 @@ export async function startStudio() {
     });
     mkdirSync(join(web, 'avatars'), { recursive: true });
     execFileSync(process.env.ARABESQUE_BIN, ['avatar', '-o', join(web, 'avatars', 'default.glb')]);
-    studio.server = await startServer([], { bundled: join(repo, 'scores'), web });
+    studio.server = await startServer([], { bundled, web });
     studio.browser = await chromium.launch({ executablePath: CHROMIUM, headless: true, args: ARGS });
   } catch (e) {
     await studio.stop();

@@ -23,7 +23,8 @@
 //     tights pixel in the trunk above the hip joints.
 import { test, before, after } from 'node:test';
 import assert from 'node:assert/strict';
-import { mkdirSync, readdirSync, writeFileSync } from 'node:fs';
+import { copyFileSync, mkdirSync, mkdtempSync, readdirSync, rmSync, writeFileSync } from 'node:fs';
+import { tmpdir } from 'node:os';
 import { basename, join } from 'node:path';
 import { PNG } from 'pngjs';
 
@@ -38,7 +39,13 @@ const [WIDTH, HEIGHT] = (process.env.ARABESQUE_POSE_VIEWPORT || '1024x768').spli
 // shoes, hair); 0 is the stage.
 const MATERIALS = { skin: 1, leotard: 2, tights: 3, 'pointe shoes': 4, hair: 5 };
 
-const scores = readdirSync(join(repo, 'scores')).filter((f) => f.endsWith('.bmn')).sort()
+// The bundled scores and the canonical positions (tests/viewer/canonical/: every named arm
+// position, the closed feet, demi-pointe, retiré, the arabesques), served together.
+const SOURCES = [join(repo, 'scores'), join(repo, 'tests', 'viewer', 'canonical')];
+const bundled = mkdtempSync(join(tmpdir(), 'arabesque-poses-scores-'));
+for (const dir of SOURCES)
+  for (const f of readdirSync(dir).filter((n) => n.endsWith('.bmn'))) copyFileSync(join(dir, f), join(bundled, f));
+const scores = readdirSync(bundled).filter((f) => f.endsWith('.bmn')).sort()
   .map((f) => basename(f, '.bmn'))
   .filter((n) => !process.env.ARABESQUE_POSE_SCORES || process.env.ARABESQUE_POSE_SCORES.split(',').some((p) => n.startsWith(p)));
 
@@ -49,7 +56,7 @@ let page;
 const errors = [];
 
 before(async () => {
-  studio = await startStudio();
+  studio = await startStudio({ bundled });
   server = studio.server;
   mkdirSync(artifacts, { recursive: true });
   // one page for every score (the page's modules and the avatar come from its cache)
@@ -62,6 +69,7 @@ before(async () => {
 after(async () => {
   if (context) await context.close();
   if (studio) await studio.stop();
+  rmSync(bundled, { recursive: true, force: true });
 });
 
 /** Indices of the key poses to draw out of n. */

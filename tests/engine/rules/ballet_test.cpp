@@ -253,10 +253,10 @@ TEST(Arms, FifthEnHautFramesTheHeadSlightlyInFront) {
       EXPECT_LT(a.knuckles.z - head.z, 0.20f);
       EXPECT_GT(a.knuckles.y, skeleton::measure(SK()).stave[5]);
     }
-    // the fingertips close: 5-15 cm apart
+    // the fingertips close: 5-12 cm apart
     const float gap = glm::length(l.fingertip - r.fingertip);
     EXPECT_GE(gap, 0.05f);
-    EXPECT_LT(gap, 0.15f);
+    EXPECT_LT(gap, 0.12f);
   }
 }
 
@@ -308,7 +308,15 @@ TEST(Arms, BrasBasIsAnOvalALittleAwayFromTheThighs) {
                                to_thigh_surface(w, Side::right, a.knuckles));
       EXPECT_GT(d, 0.03f);
       EXPECT_LT(d, 0.15f);
+      // in front of the thighs, not beside them: the wrist over the front of the thigh (within
+      // 4.5 cm outside the hip joint; the thigh's outer side is 7 cm outside it)
+      const float hip_x = std::abs(P(w, skeleton::leg(s).upper).x);
+      EXPECT_LT(std::abs(a.wrist.x), hip_x + 0.045f);
     }
+    // the fingertips close, as in every fifth: 3-10 cm apart
+    const float gap = glm::length(arm(w, Side::left).fingertip - arm(w, Side::right).fingertip);
+    EXPECT_GE(gap, 0.03f);
+    EXPECT_LT(gap, 0.10f);
   }
 }
 
@@ -332,7 +340,7 @@ TEST(Feet, DemiPointeLiftsTheFootFiftyToSeventyDegreesPointeNearlyVertical) {
   }
 }
 
-TEST(Feet, DISABLED_TheKneesCloseInFirstAndFifth) {
+TEST(Feet, TheKneesCloseInFirstAndFifth) {
   for (auto st : kStyles) {
     SCOPED_TRACE(style_name(st));
     for (const char* pos : {"first", "fifth right"}) {

@@ -50,11 +50,11 @@ TEST(Limits, DecomposeThenComposeIsTheIdentityInsideTheRange) {
 
 TEST(Limits, ClampBringsARotationBackToTheBoundary) {
   const JointLimit& knee = ballet()[J::leftLowerLeg];
-  // a knee bent backwards 30 degrees (hyperextension far past -5)
+  // a knee bent backwards 30 degrees (hyperextension far past the ballet profile's -10)
   const glm::quat bad = compose(knee, SwingTwist{-30.0f, 0.0f, 0.0f});
   const ClampResult c = clamp(knee, bad);
   EXPECT_TRUE(c.clamped);
-  EXPECT_NEAR(c.excess_deg, 25.0f, 0.1f);
+  EXPECT_NEAR(c.excess_deg, 20.0f, 0.1f);
   EXPECT_NEAR(decompose(knee, c.q).swing_a, knee.swing_a.min, 0.05f);
 }
 
