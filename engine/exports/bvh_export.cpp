@@ -7,6 +7,8 @@
 #include <glm/gtc/constants.hpp>
 #include <glm/mat3x3.hpp>
 
+#include "engine/exports/frame_grid.hpp"
+
 namespace engine::exports {
 namespace {
 
@@ -66,7 +68,7 @@ struct Writer {
     out += "{\n";
     tabs(depth + 1);
     out += "OFFSET ";
-    vec(out, decimal(s.offset[j]) * scale);
+    vec(out, j == 0 ? glm::dvec3(0.0) : decimal(s.offset[j]) * scale);
     out += '\n';
     tabs(depth + 1);
     out += j == 0 ? "CHANNELS 6 Xposition Yposition Zposition Zrotation Xrotation Yrotation\n"
@@ -164,11 +166,10 @@ std::string write_bvh(const skeleton::Skeleton& s, std::span<const BvhFrame> fra
 
 std::string export_bvh(const motion::Motion& m, const BvhOptions& o) {
   const double fps = o.fps > 0.0 && std::isfinite(o.fps) ? o.fps : 30.0;
-  const double duration = std::max(0.0, m.duration());
-  const auto n = static_cast<std::size_t>(std::ceil(duration * fps - 1e-9)) + 1;
+  const std::size_t n = last_frame(std::max(0.0, m.duration()), fps) + 1;
   std::vector<BvhFrame> frames(n);
   for (std::size_t i = 0; i < n; ++i)
-    m.sample(o.dancer, static_cast<double>(i) / fps, o.effort, frames[i].local, frames[i].root);
+    m.sample(o.dancer, frame_time(i, fps), o.effort, frames[i].local, frames[i].root);
   return write_bvh(m.skeleton(), frames, 1.0 / fps, o.units_per_metre);
 }
 

@@ -8,18 +8,24 @@
 //   importer (scale 1.0) takes as metres; 100 writes centimetres for tools that expect them.
 //   Angles in degrees. Numbers are fixed-point with 6 decimals ('.' decimal point, any locale).
 // - HIERARCHY: the skeleton's 51 joints under their VRM names, depth first from ROOT hips,
-//   children in JointId order, indented with tabs. OFFSET is the joint's rest offset from its
+//   children in JointId order, indented with tabs. A joint's OFFSET is its rest offset from its
 //   parent (Skeleton::offset: the normalized bind pose has no rotation, so the BVH rest pose with
-//   all angles 0 is the avatar's bind pose). The root's OFFSET is the hips' rest position in the
-//   world. Leaf joints (head, toes, finger ends) close with an End Site at Skeleton::tip.
+//   all angles 0 is the avatar's bind pose, its hips at the origin). The ROOT's OFFSET is
+//   0 0 0. Leaf joints (head, toes, finger ends) close with an End Site at Skeleton::tip.
 // - CHANNELS: hips "Xposition Yposition Zposition Zrotation Xrotation Yrotation"; every other
 //   joint "Zrotation Xrotation Yrotation". The rotation channels compose in the order written:
 //   local = Rz(z) * Rx(x) * Ry(y) (column vectors; so Y is applied first to a child's vector),
 //   which is the joint's local rotation relative to the bind pose (skeleton.hpp). The hips'
-//   position channels are the root's absolute world position (not added to its OFFSET), which is
-//   how Blender's and three.js's importers read them.
-// - MOTION: frames at i / fps for i = 0 .. ceil(duration * fps) (the last frame may lie just
-//   past the duration, where the motion holds its last pose); "Frame Time:" is 1 / fps.
+//   position channels are the root's world position.
+//   Why the root's OFFSET is zero: readers disagree on what the root's position channels mean.
+//   three.js's BVHLoader adds them to the OFFSET (world = OFFSET + channels); Blender's
+//   importer takes them as the absolute position (its pose location is channels - OFFSET from
+//   a rest bone placed at OFFSET, so world = channels). With OFFSET 0 both read the channels as
+//   the world position.
+// - MOTION: frame i at time i / fps for i = 0 .. last_frame(duration, fps), the frame grid of
+//   frame_grid.hpp that the glTF export shares (the last frame may lie just past the duration,
+//   where the motion holds its last pose); "Frame Time:" is 1 / fps. Frame 0 is time 0: in
+//   Blender, import with Start Frame 0 so that frame numbers match the GLB's.
 //   Angles are unwrapped from frame to frame (each triple is the equivalent one closest to the
 //   previous frame's) so that Euler curves do not jump by 360° or flip through the gimbal
 //   alternative; a full turn therefore shows as Yrotation growing past 360.

@@ -3,16 +3,16 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstdio>
 #include <string>
+
+#include "engine/exports/frame_grid.hpp"
 
 namespace engine::exports {
 namespace {
 
 using skeleton::JointId;
 using skeleton::kJointCount;
-
-// A grid time this close to a key time is replaced by the key time (seconds).
-constexpr double kMergeWindow = 1e-3;
 
 // q in double, normalized, with the sign that keeps it closest to `prev` (the previous key).
 std::array<double, 4> continuous(const glm::quat& q, const std::array<double, 4>* prev) {
@@ -41,91 +41,154 @@ tinygltf::Value dancer_extras(const motion::DancerTrack& t, int animation, std::
   o["id"] = tinygltf::Value(t.id);
   o["name"] = tinygltf::Value(t.name);
   o["animation"] = tinygltf::Value(animation);
+  o["root"] = tinygltf::Value(root_node(slot));
   o["hips"] = tinygltf::Value(joint_node(slot, JointId::hips));
   o["mesh"] = tinygltf::Value(mesh_node(slot));
   return tinygltf::Value(o);
 }
 
+struct Marker {
+  double time;
+  const motion::DancerTrack* track;
+  const motion::Key* key;
+};
+
+// The timing extras (gltf_export.hpp) for the key poses of `tracks`.
+tinygltf::Value timeline(const std::vector<const motion::DancerTrack*>& tracks, double fps,
+                         double duration) {
+  std::vector<Marker> markers;
+  for (const motion::DancerTrack* t : tracks)
+    for (const motion::Key& k : t->keys) markers.push_back({k.time, t, &k});
+  std::stable_sort(markers.begin(), markers.end(),
+                   [](const Marker& a, const Marker& b) { return a.time < b.time; });
+  tinygltf::Value::Array list;
+  for (const Marker& mk : markers) {
+    tinygltf::Value::Object o;
+    char count[32];
+    std::snprintf(count, sizeof count, "%g", mk.key->count);
+    o["name"] = tinygltf::Value(mk.track->id + " bar " + std::to_string(mk.key->bar) + " count " +
+                                count);
+    o["dancer"] = tinygltf::Value(mk.track->id);
+    o["bar"] = tinygltf::Value(static_cast<int>(mk.key->bar));
+    o["count"] = tinygltf::Value(mk.key->count);
+    o["time"] = tinygltf::Value(mk.time);
+    o["frame"] = tinygltf::Value(mk.time * fps);
+    list.push_back(tinygltf::Value(o));
+  }
+  tinygltf::Value::Object o;
+  o["fps"] = tinygltf::Value(fps);
+  o["frame_start"] = tinygltf::Value(0);
+  o["frame_end"] = tinygltf::Value(static_cast<int>(last_frame(duration, fps)));
+  o["duration"] = tinygltf::Value(duration);
+  o["markers"] = tinygltf::Value(list);
+  return tinygltf::Value(o);
+}
+
+// Moves a node's child references by `shift` (an avatar node copied into a dancer's slot).
+void shift_nodes(tinygltf::Node& n, int shift) {
+  for (int& c : n.children) c += shift;
+}
+
 }  // namespace
 
-std::vector<double> sample_times(const motion::Motion& m, std::size_t dancer, double fps) {
-  const double duration = std::max(0.0, m.duration());
-  std::vector<double> keys;
-  for (const motion::Key& k : m.dancer(dancer).keys)
-    if (k.time > 0.0 && k.time < duration) keys.push_back(k.time);
-  keys.push_back(0.0);
-  keys.push_back(duration);
-  std::sort(keys.begin(), keys.end());
-  keys.erase(std::unique(keys.begin(), keys.end()), keys.end());
-
-  std::vector<double> times = keys;
-  if (fps > 0.0 && std::isfinite(fps)) {
-    for (std::size_t i = 1;; ++i) {
-      const double t = static_cast<double>(i) / fps;
-      if (t >= duration - kMergeWindow) break;
-      const auto it = std::lower_bound(keys.begin(), keys.end(), t);
-      const bool near_next = it != keys.end() && *it - t < kMergeWindow;
-      const bool near_prev = it != keys.begin() && t - *(it - 1) < kMergeWindow;
-      if (!near_next && !near_prev) times.push_back(t);
-    }
-  }
-  std::sort(times.begin(), times.end());
-  // Keys are stored as float: keep the times strictly increasing after that rounding too.
-  std::vector<double> out;
-  for (double t : times)
-    if (out.empty() || static_cast<float>(t) > static_cast<float>(out.back())) out.push_back(t);
+std::vector<double> sample_times(const motion::Motion& m, double fps) {
+  const std::size_t last = last_frame(std::max(0.0, m.duration()), fps);
+  std::vector<double> out(last + 1);
+  for (std::size_t i = 0; i <= last; ++i) out[i] = frame_time(i, fps);
   return out;
 }
 
 tinygltf::Model build_animated_model(const motion::Motion& m, const GltfExportOptions& o) {
-  tinygltf::Model model = avatar::build_model(m.skeleton(), o.avatar);
+  const double fps = o.fps > 0.0 && std::isfinite(o.fps) ? o.fps : 30.0;
+  const tinygltf::Model avatar_model = avatar::build_model(m.skeleton(), o.avatar);
+  tinygltf::Model model = avatar_model;
   model.asset.generator = "Arabesque exporter";
+  model.nodes.clear();
+  model.meshes.clear();
+  model.skins.clear();
+  model.scenes[0].nodes.clear();
 
   std::vector<std::size_t> dancers = o.dancers;
   if (dancers.empty())
     for (std::size_t d = 0; d < m.dancer_count(); ++d) dancers.push_back(d);
+  const bool qualified = dancers.size() > 1;
 
-  // Slot 0 is the avatar as built; every further slot copies its nodes, mesh and skin.
-  const tinygltf::Mesh base_mesh = model.meshes[0];
-  const tinygltf::Skin base_skin = model.skins[0];
-  const std::vector<tinygltf::Node> base_nodes(model.nodes.begin(),
-                                               model.nodes.begin() + kNodesPerDancer);
-  model.scenes[0].nodes.clear();
-  tinygltf::Value::Array extras_dancers;
-  for (std::size_t slot = 0; slot < dancers.size(); ++slot) {
-    const motion::DancerTrack& track = m.dancer(dancers[slot]);
-    const std::string label = "dancer " + track.id;
-    const int shift = static_cast<int>(slot) * kNodesPerDancer;
-    if (slot > 0) {
-      for (tinygltf::Node n : base_nodes) {
-        for (int& c : n.children) c += shift;
-        if (n.mesh >= 0) n.mesh = static_cast<int>(model.meshes.size());
-        if (n.skin >= 0) n.skin = static_cast<int>(model.skins.size());
-        model.nodes.push_back(std::move(n));
+  // The avatar's nodes 0..kMeshNode become slot k's nodes 1..kMeshNode+1 after its root node.
+  const tinygltf::Mesh& base_mesh = avatar_model.meshes[0];
+  const tinygltf::Skin& base_skin = avatar_model.skins[0];
+  const std::size_t slots = std::max<std::size_t>(dancers.size(), 1);  // no dancer: the avatar
+  for (std::size_t slot = 0; slot < slots; ++slot) {
+    const motion::DancerTrack* track = dancers.empty() ? nullptr : &m.dancer(dancers[slot]);
+    const std::string label = track ? "dancer " + track->id : "dancer";
+    const int shift = root_node(slot) + 1;
+    tinygltf::Node root;
+    root.name = label;
+    root.children = {joint_node(slot, JointId::hips)};
+    model.nodes.push_back(root);
+    for (std::size_t i = 0; i <= static_cast<std::size_t>(avatar::kMeshNode); ++i) {
+      tinygltf::Node n = avatar_model.nodes[i];
+      shift_nodes(n, shift);
+      if (n.mesh >= 0) {
+        n.mesh = static_cast<int>(model.meshes.size());
+        n.skin = static_cast<int>(model.skins.size());
+        n.name = label + " mesh";
+      } else if (qualified) {
+        n.name = track->id + "_" + n.name;
       }
-      model.meshes.push_back(base_mesh);
-      tinygltf::Skin skin = base_skin;
-      for (int& j : skin.joints) j += shift;
-      skin.skeleton = joint_node(slot, JointId::hips);
-      model.skins.push_back(std::move(skin));
+      model.nodes.push_back(std::move(n));
     }
-    tinygltf::Node& mn = model.nodes[static_cast<std::size_t>(mesh_node(slot))];
-    mn.name = label;
-    model.meshes[static_cast<std::size_t>(mn.mesh)].name = label;
-    model.skins[static_cast<std::size_t>(mn.skin)].name = label;
-    model.scenes[0].nodes.push_back(joint_node(slot, JointId::hips));
+    tinygltf::Mesh mesh = base_mesh;
+    mesh.name = label;
+    model.meshes.push_back(std::move(mesh));
+    tinygltf::Skin skin = base_skin;
+    for (int& j : skin.joints) j += shift;
+    skin.skeleton = joint_node(slot, JointId::hips);
+    skin.name = label;
+    model.skins.push_back(std::move(skin));
+    model.scenes[0].nodes.push_back(root_node(slot));
     model.scenes[0].nodes.push_back(mesh_node(slot));
+  }
 
-    // Sample the motion.
-    const std::vector<double> times = sample_times(m, dancers[slot], o.fps);
-    const std::size_t n = times.size();
-    std::vector<float> input(n);
+  // The bone map names slot 0's nodes.
+  tinygltf::Value::Object extras;
+  if (model.scenes[0].extras.IsObject())
+    extras = model.scenes[0].extras.Get<tinygltf::Value::Object>();
+  if (extras.count("humanoid") && extras["humanoid"].Has("humanBones")) {
+    tinygltf::Value::Object humanoid = extras["humanoid"].Get<tinygltf::Value::Object>();
+    tinygltf::Value::Object bones = humanoid["humanBones"].Get<tinygltf::Value::Object>();
+    for (auto& [name, bone] : bones) {
+      tinygltf::Value::Object b = bone.Get<tinygltf::Value::Object>();
+      b["node"] = tinygltf::Value(b["node"].GetNumberAsInt() + 1);
+      bone = tinygltf::Value(b);
+    }
+    humanoid["humanBones"] = tinygltf::Value(bones);
+    extras["humanoid"] = tinygltf::Value(humanoid);
+  }
+
+  // One input accessor: the frame grid.
+  const std::vector<double> times = sample_times(m, fps);
+  const double duration = std::max(0.0, m.duration());
+  const std::size_t n = times.size();
+  std::vector<float> input(n);
+  for (std::size_t i = 0; i < n; ++i) input[i] = static_cast<float>(times[i]);
+  const int in_acc =
+      dancers.empty() ? -1 : avatar::append_accessor(model, input, TINYGLTF_TYPE_SCALAR, true);
+
+  // Per dancer: its channels' samplers (accessors), added to every animation that holds it.
+  struct Track {
+    int node;
+    const char* path;
+    int output;
+  };
+  std::vector<std::vector<Track>> per_dancer;
+  std::vector<const motion::DancerTrack*> tracks;
+  for (std::size_t slot = 0; slot < dancers.size(); ++slot) {
+    tracks.push_back(&m.dancer(dancers[slot]));
     std::vector<std::vector<float>> rot(kJointCount, std::vector<float>(n * 4));
     std::vector<float> root(n * 3);
     std::array<glm::quat, kJointCount> local{};
     std::array<std::array<double, 4>, kJointCount> prev{};
     for (std::size_t i = 0; i < n; ++i) {
-      input[i] = static_cast<float>(times[i]);
       glm::vec3 r(0.0f);
       m.sample(dancers[slot], times[i], o.effort, local, r);
       for (std::size_t j = 0; j < kJointCount; ++j) {
@@ -136,43 +199,56 @@ tinygltf::Model build_animated_model(const motion::Motion& m, const GltfExportOp
       root[i * 3 + 1] = r.y;
       root[i * 3 + 2] = r.z;
     }
+    std::vector<Track> t;
+    t.push_back({joint_node(slot, JointId::hips), "translation",
+                 avatar::append_accessor(model, root, TINYGLTF_TYPE_VEC3, false)});
+    for (std::size_t j = 0; j < kJointCount; ++j)
+      t.push_back({joint_node(slot, static_cast<JointId>(j)), "rotation",
+                   avatar::append_accessor(model, rot[j], TINYGLTF_TYPE_VEC4, false)});
+    per_dancer.push_back(std::move(t));
+  }
 
+  auto add_animation = [&](const std::string& name, const std::vector<std::size_t>& slots_in) {
     tinygltf::Animation anim;
-    anim.name = track.id;
-    const int in_acc = avatar::append_accessor(model, input, TINYGLTF_TYPE_SCALAR, true);
-    auto channel = [&](int node, const char* path, int output) {
-      tinygltf::AnimationSampler s;
-      s.input = in_acc;
-      s.output = output;
-      s.interpolation = "LINEAR";
-      anim.samplers.push_back(s);
-      tinygltf::AnimationChannel c;
-      c.sampler = static_cast<int>(anim.samplers.size()) - 1;
-      c.target_node = node;
-      c.target_path = path;
-      anim.channels.push_back(c);
-    };
-    channel(joint_node(slot, JointId::hips), "translation",
-            avatar::append_accessor(model, root, TINYGLTF_TYPE_VEC3, false));
-    for (std::size_t j = 0; j < kJointCount; ++j) {
-      channel(joint_node(slot, static_cast<JointId>(j)), "rotation",
-              avatar::append_accessor(model, rot[j], TINYGLTF_TYPE_VEC4, false));
+    anim.name = name;
+    std::vector<const motion::DancerTrack*> held;
+    for (std::size_t slot : slots_in) {
+      held.push_back(tracks[slot]);
+      for (const Track& t : per_dancer[slot]) {
+        tinygltf::AnimationSampler s;
+        s.input = in_acc;
+        s.output = t.output;
+        s.interpolation = "LINEAR";
+        anim.samplers.push_back(s);
+        tinygltf::AnimationChannel c;
+        c.sampler = static_cast<int>(anim.samplers.size()) - 1;
+        c.target_node = t.node;
+        c.target_path = t.path;
+        anim.channels.push_back(c);
+      }
     }
-    tinygltf::Value::Object anim_extras;
-    anim_extras["fps"] = tinygltf::Value(o.fps);
-    anim_extras["dancer"] = tinygltf::Value(track.id);
-    anim.extras = tinygltf::Value(anim_extras);
+    tinygltf::Value::Object ex = timeline(held, fps, duration).Get<tinygltf::Value::Object>();
+    tinygltf::Value::Array ids;
+    for (const auto* t : held) ids.push_back(tinygltf::Value(t->id));
+    ex["dancers"] = tinygltf::Value(ids);
+    anim.extras = tinygltf::Value(ex);
     model.animations.push_back(std::move(anim));
-    extras_dancers.push_back(
-        dancer_extras(track, static_cast<int>(model.animations.size()) - 1, slot));
-  }
-  if (dancers.empty()) {  // no dancer to export: the bare avatar stays in the scene
-    model.scenes[0].nodes = {joint_node(0, JointId::hips), mesh_node(0)};
+    return static_cast<int>(model.animations.size()) - 1;
+  };
+
+  tinygltf::Value::Array extras_dancers;
+  if (!dancers.empty()) {
+    std::vector<std::size_t> all(dancers.size());
+    for (std::size_t k = 0; k < all.size(); ++k) all[k] = k;
+    const int first = add_animation(qualified ? "all dancers" : tracks[0]->id, all);
+    for (std::size_t slot = 0; slot < dancers.size(); ++slot) {
+      const int own = qualified ? add_animation(tracks[slot]->id, {slot}) : first;
+      extras_dancers.push_back(dancer_extras(*tracks[slot], own, slot));
+    }
   }
 
-  tinygltf::Value::Object extras;
-  if (model.scenes[0].extras.IsObject())
-    extras = model.scenes[0].extras.Get<tinygltf::Value::Object>();
+  const tinygltf::Value::Object t = timeline(tracks, fps, duration).Get<tinygltf::Value::Object>();
+  for (const auto& [k, v] : t) extras[k] = v;
   extras["dancers"] = tinygltf::Value(extras_dancers);
   model.scenes[0].extras = tinygltf::Value(extras);
   return model;

@@ -24,6 +24,15 @@ if(TARGET arabesque)
     set_tests_properties(exports_glb_validator PROPERTIES FIXTURES_REQUIRED export_glb
                          SKIP_RETURN_CODE 77 LABELS "exports;node")
 
+    # The exports read by three.js's GLTFLoader and BVHLoader (tests/node): one skeleton per
+    # dancer, each animated; one frame grid; the same world positions from BVH and GLB, and
+    # the BVH root where Blender's importer puts it too. Skipped (77) without npm's three.
+    add_test(NAME exports_node_loaders
+             COMMAND ${ARABESQUE_NODE} ${PROJECT_SOURCE_DIR}/tests/node/exports.test.mjs)
+    set_tests_properties(exports_node_loaders PROPERTIES
+                         ENVIRONMENT "ARABESQUE_BIN=$<TARGET_FILE:arabesque>"
+                         SKIP_RETURN_CODE 77 LABELS "exports;node" TIMEOUT 120)
+
     # Every bundled score exported and validated: the files a rehearsal room actually gets.
     file(GLOB _bundled CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/scores/*.bmn)
     foreach(_score ${_bundled})

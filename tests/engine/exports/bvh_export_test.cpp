@@ -69,7 +69,7 @@ TEST(BvhExport, ChannelOrderIsTheDocumentedOne) {
   const auto c = testing::compile_file("tests/engine/exports/data/solo.bmn");
   ASSERT_TRUE(c);
   const std::string text = export_bvh(c->motion);
-  EXPECT_NE(text.find("ROOT hips\n{\n\tOFFSET "), std::string::npos);
+  EXPECT_NE(text.find("ROOT hips\n{\n\tOFFSET 0.000000 0.000000 0.000000\n"), std::string::npos);
   EXPECT_NE(text.find("\tCHANNELS 6 Xposition Yposition Zposition Zrotation Xrotation Yrotation\n"),
             std::string::npos);
   const BvhFile b = read_ok(text);
@@ -110,7 +110,9 @@ TEST(BvhExport, HierarchyIsTheSkeleton) {
         EXPECT_EQ(b.joints[static_cast<std::size_t>(bj.parent)].name,
                   skeleton::name(static_cast<JointId>(p)));
       }
-      for (int k = 0; k < 3; ++k) EXPECT_NEAR(bj.offset[k], sk.offset[j][k] * units, 1e-6 * units);
+      // the root's OFFSET is zero (bvh_export.hpp: readers then agree on its position channels)
+      const glm::vec3 offset = j == 0 ? glm::vec3(0.0f) : sk.offset[j];
+      for (int k = 0; k < 3; ++k) EXPECT_NEAR(bj.offset[k], offset[k] * units, 1e-6 * units);
       EXPECT_EQ(bj.end_site.has_value(), !has_child[j]) << bj.name;
       if (bj.end_site) {
         for (int k = 0; k < 3; ++k)

@@ -91,7 +91,8 @@ expect 0 "export glb, format from the extension, options" -- "$ARABESQUE" export
 check "glb written (2)" magic "$WORK/solo.glb"
 expect 0 "export bvh" -- "$ARABESQUE" export "$DATA/duet.bmn" --format bvh -o "$WORK/duet.bvh" --dancer D --units cm
 check "bvh written" grep -q "^HIERARCHY" "$WORK/duet.bvh"
-check "bvh in centimetres" grep -q "OFFSET 0.000000 95.000000 0.000000" "$WORK/duet.bvh"
+check "bvh in centimetres" grep -q "OFFSET 0.000000 10.000000 -1.000000" "$WORK/duet.bvh"
+check "bvh root offset is zero" grep -qzP "ROOT hips\n\\{\n\tOFFSET 0.000000 0.000000 0.000000\n" "$WORK/duet.bvh"
 expect 0 "export bvh of a duet without --dancer" -- "$ARABESQUE" export "$DATA/duet.bmn" -o "$WORK/a.bvh"
 check "notes which dancer was written" grep -q 'writing "A"' "$WORK/err"
 expect 0 "export to stdout" -- "$ARABESQUE" export "$DATA/solo.bmn" --format glb -o -

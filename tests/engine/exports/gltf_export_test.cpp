@@ -1,5 +1,6 @@
 #include "engine/exports/gltf_export.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <set>
@@ -79,48 +80,67 @@ std::vector<std::unique_ptr<testing::Compiled>>* GltfExportTest::scores_ = nullp
 
 TEST_F(GltfExportTest, FindsTheTestScores) { ASSERT_GE(scores_->size(), 2u); }
 
-TEST_F(GltfExportTest, OneAnimationPerDancerNamedById) {
+// The animation a dancer's own channels are in: the first for a solo, 1 + d for an ensemble.
+std::size_t own_animation(const tinygltf::Model& m, std::size_t d) {
+  return m.animations.size() == 1 ? 0 : 1 + d;
+}
+
+TEST_F(GltfExportTest, FirstAnimationHoldsEveryDancerThenOnePerDancer) {
   for (const auto& s : *scores_) {
     const tinygltf::Model m = round_trip(export_glb(s->motion));
-    ASSERT_EQ(m.animations.size(), s->motion.dancer_count()) << s->file;
-    ASSERT_EQ(m.skins.size(), s->motion.dancer_count()) << s->file;
-    for (std::size_t d = 0; d < s->motion.dancer_count(); ++d) {
-      EXPECT_EQ(m.animations[d].name, s->motion.dancer(d).id);
-      EXPECT_EQ(m.nodes[mesh_node(d)].name, "dancer " + s->motion.dancer(d).id);
+    const std::size_t n = s->motion.dancer_count();
+    ASSERT_EQ(m.animations.size(), n == 1 ? 1u : 1 + n) << s->file;
+    ASSERT_EQ(m.skins.size(), n) << s->file;
+    EXPECT_EQ(m.animations[0].name, n == 1 ? s->motion.dancer(0).id : "all dancers");
+    // what Blender makes the active action of every armature: every dancer's channels
+    EXPECT_EQ(m.animations[0].channels.size(), n * (kJointCount + 1)) << s->file;
+    for (std::size_t d = 0; d < n; ++d) {
+      EXPECT_EQ(m.animations[own_animation(m, d)].name, s->motion.dancer(d).id);
+      EXPECT_EQ(m.nodes[root_node(d)].name, "dancer " + s->motion.dancer(d).id);
+      EXPECT_EQ(m.nodes[mesh_node(d)].name, "dancer " + s->motion.dancer(d).id + " mesh");
     }
-    EXPECT_EQ(m.nodes.size(), s->motion.dancer_count() * kNodesPerDancer);
+    EXPECT_EQ(m.nodes.size(), n * kNodesPerDancer);
   }
   EXPECT_EQ(duet().motion.dancer_count(), 2u);
 }
 
-TEST_F(GltfExportTest, EachDancerHasItsOwnSkinnedInstance) {
+TEST_F(GltfExportTest, EachDancerHasItsOwnRootSkeletonAndSkinnedInstance) {
   const auto& s = duet();
   const tinygltf::Model m = round_trip(export_glb(s.motion));
   std::set<int> scene_roots(m.scenes[0].nodes.begin(), m.scenes[0].nodes.end());
+  EXPECT_EQ(scene_roots.size(), 2 * s.motion.dancer_count());
   std::set<int> all_joints;
   for (std::size_t d = 0; d < s.motion.dancer_count(); ++d) {
+    const std::string id = s.motion.dancer(d).id;
+    const tinygltf::Node& root = m.nodes[root_node(d)];
+    EXPECT_TRUE(scene_roots.count(root_node(d)));
+    EXPECT_EQ(root.children, std::vector<int>{joint_node(d, JointId::hips)});
+    EXPECT_TRUE(root.translation.empty() && root.rotation.empty() && root.matrix.empty());
+    EXPECT_LT(root.mesh, 0);
     const tinygltf::Node& mn = m.nodes[mesh_node(d)];
     ASSERT_GE(mn.skin, 0);
     ASSERT_GE(mn.mesh, 0);
     EXPECT_TRUE(mn.translation.empty() && mn.rotation.empty() && mn.matrix.empty());
-    EXPECT_TRUE(scene_roots.count(mesh_node(d)));
-    EXPECT_TRUE(scene_roots.count(joint_node(d, JointId::hips)));
+    EXPECT_TRUE(scene_roots.count(mesh_node(d)));  // a skinned mesh's node at the scene root
+    EXPECT_FALSE(scene_roots.count(joint_node(d, JointId::hips)));
     const tinygltf::Skin& skin = m.skins[static_cast<std::size_t>(mn.skin)];
     EXPECT_EQ(skin.skeleton, joint_node(d, JointId::hips));
     ASSERT_EQ(skin.joints.size(), kJointCount);
     for (std::size_t j = 0; j < kJointCount; ++j) {
-      const auto id = static_cast<JointId>(j);
-      EXPECT_EQ(skin.joints[j], joint_node(d, id));
+      const auto jid = static_cast<JointId>(j);
+      EXPECT_EQ(skin.joints[j], joint_node(d, jid));
       EXPECT_TRUE(all_joints.insert(skin.joints[j]).second) << "joint node shared by two skins";
-      const tinygltf::Node& jn = m.nodes[joint_node(d, id)];
-      EXPECT_EQ(jn.name, skeleton::name(id));
-      const auto p = skeleton::parent(id);
+      const tinygltf::Node& jn = m.nodes[joint_node(d, jid)];
+      EXPECT_EQ(jn.name, id + "_" + std::string(skeleton::name(jid)));
+      const auto p = skeleton::parent(jid);
       if (p != skeleton::kNoParent) {
         const auto& kids = m.nodes[joint_node(d, static_cast<JointId>(p))].children;
-        EXPECT_NE(std::find(kids.begin(), kids.end(), joint_node(d, id)), kids.end());
+        EXPECT_NE(std::find(kids.begin(), kids.end(), joint_node(d, jid)), kids.end());
       }
     }
   }
+  std::set<std::string> names;
+  for (const auto& n : m.nodes) EXPECT_TRUE(names.insert(n.name).second) << n.name << " twice";
   // Distinct mesh entries (Blender: one mesh object per armature) over the same vertex data.
   ASSERT_EQ(m.meshes.size(), 2u);
   EXPECT_EQ(m.meshes[0].primitives[0].attributes.at("POSITION"),
@@ -129,19 +149,33 @@ TEST_F(GltfExportTest, EachDancerHasItsOwnSkinnedInstance) {
   ASSERT_TRUE(extras.IsArray());
   ASSERT_EQ(extras.ArrayLen(), 2u);
   EXPECT_EQ(extras.Get(1).Get("id").Get<std::string>(), "D");
+  EXPECT_EQ(extras.Get(1).Get("root").Get<int>(), root_node(1));
   EXPECT_EQ(extras.Get(1).Get("hips").Get<int>(), joint_node(1, JointId::hips));
+  EXPECT_EQ(extras.Get(1).Get("animation").Get<int>(), 2);
+  // the bone map names slot 0's joints
+  const auto& hips = m.scenes[0].extras.Get("humanoid").Get("humanBones").Get("hips");
+  EXPECT_EQ(hips.Get("node").Get<int>(), joint_node(0, JointId::hips));
+}
+
+TEST_F(GltfExportTest, ASoloKeepsTheVrmNames) {
+  const auto c = testing::compile_file("tests/engine/exports/data/solo.bmn");
+  ASSERT_TRUE(c);
+  const tinygltf::Model m = round_trip(export_glb(c->motion));
+  for (std::size_t j = 0; j < kJointCount; ++j)
+    EXPECT_EQ(m.nodes[joint_node(0, static_cast<JointId>(j))].name,
+              skeleton::name(static_cast<JointId>(j)));
 }
 
 TEST_F(GltfExportTest, ChannelsTargetTheRightNodes) {
   const auto& s = duet();
   const tinygltf::Model m = round_trip(export_glb(s.motion));
-  for (std::size_t d = 0; d < m.animations.size(); ++d) {
-    const tinygltf::Animation& a = m.animations[d];
+  for (std::size_t d = 0; d < s.motion.dancer_count(); ++d) {
+    const tinygltf::Animation& a = m.animations[own_animation(m, d)];
     ASSERT_EQ(a.channels.size(), kJointCount + 1);
     std::set<int> rotated;
     int translated = 0;
     for (const auto& c : a.channels) {
-      EXPECT_GE(c.target_node, static_cast<int>(d) * kNodesPerDancer);
+      EXPECT_GE(c.target_node, joint_node(d, JointId::hips));
       EXPECT_LT(c.target_node, joint_node(d, JointId::hips) + static_cast<int>(kJointCount));
       const tinygltf::AnimationSampler& smp = a.samplers.at(static_cast<std::size_t>(c.sampler));
       EXPECT_EQ(smp.interpolation, "LINEAR");
@@ -158,31 +192,83 @@ TEST_F(GltfExportTest, ChannelsTargetTheRightNodes) {
     EXPECT_EQ(rotated.size(), kJointCount);
     EXPECT_EQ(translated, 1);
   }
+  // the first animation holds each dancer's channels with the same accessors
+  std::set<std::pair<int, std::string>> targets;
+  for (const auto& c : m.animations[0].channels) {
+    EXPECT_TRUE(targets.insert({c.target_node, c.target_path}).second);
+    const int out = m.animations[0].samplers[static_cast<std::size_t>(c.sampler)].output;
+    bool found = false;
+    for (std::size_t d = 0; d < s.motion.dancer_count(); ++d)
+      for (const auto& oc : m.animations[1 + d].channels)
+        if (oc.target_node == c.target_node && oc.target_path == c.target_path)
+          found = m.animations[1 + d].samplers[static_cast<std::size_t>(oc.sampler)].output == out;
+    EXPECT_TRUE(found) << c.target_node << " " << c.target_path;
+  }
 }
 
-TEST_F(GltfExportTest, SamplerInputsIncreaseAndCoverTheMotion) {
+TEST_F(GltfExportTest, KeysLieOnTheFrameGrid) {
   for (const auto& s : *scores_) {
-    const tinygltf::Model m = round_trip(export_glb(s->motion));
-    for (std::size_t d = 0; d < m.animations.size(); ++d) {
-      const auto& a = m.animations[d];
-      const int input = a.samplers[0].input;
-      for (const auto& smp : a.samplers) EXPECT_EQ(smp.input, input);  // shared per dancer
-      const std::vector<float> t = floats(m, input);
-      ASSERT_GE(t.size(), s->motion.duration() > 0.0 ? 2u : 1u);
-      EXPECT_EQ(t.front(), 0.0f);
-      EXPECT_FLOAT_EQ(t.back(), static_cast<float>(s->motion.duration()));
-      for (std::size_t i = 1; i < t.size(); ++i) ASSERT_GT(t[i], t[i - 1]) << s->file << " " << i;
-      const auto& acc = m.accessors[static_cast<std::size_t>(input)];
-      ASSERT_EQ(acc.minValues.size(), 1u);
-      EXPECT_EQ(acc.minValues[0], 0.0);
-      EXPECT_FLOAT_EQ(static_cast<float>(acc.maxValues[0]), t.back());
-      // about fps samples per second, plus the key times
-      EXPECT_GE(t.size(), static_cast<std::size_t>(s->motion.duration() * 30.0));
-      for (const auto& k : s->motion.dancer(d).keys)
-        EXPECT_NE(std::find(t.begin(), t.end(), static_cast<float>(k.time)), t.end())
-            << "key time " << k.time << " is not a keyframe";
+    for (double fps : {24.0, 30.0}) {
+      GltfExportOptions o;
+      o.fps = fps;
+      const tinygltf::Model m = round_trip(export_glb(s->motion, o));
+      const std::size_t last = static_cast<std::size_t>(std::ceil(s->motion.duration() * fps - 1e-9));
+      for (const auto& a : m.animations) {
+        const int input = a.samplers[0].input;
+        for (const auto& smp : a.samplers) EXPECT_EQ(smp.input, input);  // one time axis
+        const std::vector<float> t = floats(m, input);
+        ASSERT_EQ(t.size(), last + 1) << s->file << " at " << fps;
+        for (std::size_t i = 0; i < t.size(); ++i)
+          ASSERT_EQ(t[i], static_cast<float>(static_cast<double>(i) / fps)) << s->file << " " << i;
+        EXPECT_GE(static_cast<double>(t.back()), s->motion.duration() - 1e-6);
+        EXPECT_LT(static_cast<double>(t.back()), s->motion.duration() + 1.0 / fps);
+        const auto& acc = m.accessors[static_cast<std::size_t>(input)];
+        ASSERT_EQ(acc.minValues.size(), 1u);
+        EXPECT_EQ(acc.minValues[0], 0.0);
+        EXPECT_FLOAT_EQ(static_cast<float>(acc.maxValues[0]), t.back());
+      }
     }
   }
+}
+
+// The key poses' exact times as markers, with the frame range a Blender user sets.
+TEST_F(GltfExportTest, KeyPoseTimesAreMarkers) {
+  const auto& s = duet();
+  GltfExportOptions o;
+  o.fps = 24;
+  const tinygltf::Model m = round_trip(export_glb(s.motion, o));
+  const std::size_t last = static_cast<std::size_t>(std::ceil(s.motion.duration() * 24 - 1e-9));
+  auto check = [&](const tinygltf::Value& ex, const std::vector<std::size_t>& dancers) {
+    ASSERT_TRUE(ex.IsObject());
+    EXPECT_EQ(ex.Get("fps").GetNumberAsDouble(), 24.0);
+    EXPECT_EQ(ex.Get("frame_start").GetNumberAsInt(), 0);
+    EXPECT_EQ(ex.Get("frame_end").GetNumberAsInt(), static_cast<int>(last));
+    EXPECT_DOUBLE_EQ(ex.Get("duration").GetNumberAsDouble(), s.motion.duration());
+    const auto& markers = ex.Get("markers");
+    std::size_t keys = 0;
+    for (std::size_t d : dancers) keys += s.motion.dancer(d).keys.size();
+    ASSERT_EQ(markers.ArrayLen(), keys);
+    double prev = -1.0;
+    for (std::size_t i = 0; i < markers.ArrayLen(); ++i) {
+      const auto& mk = markers.Get(static_cast<int>(i));
+      const double t = mk.Get("time").GetNumberAsDouble();
+      EXPECT_GE(t, prev);
+      prev = t;
+      EXPECT_DOUBLE_EQ(mk.Get("frame").GetNumberAsDouble(), t * 24.0);
+      const std::string who = mk.Get("dancer").Get<std::string>();
+      bool found = false;
+      for (std::size_t d : dancers)
+        for (const auto& k : s.motion.dancer(d).keys)
+          found = found || (s.motion.dancer(d).id == who && k.time == t &&
+                            static_cast<int>(k.bar) == mk.Get("bar").GetNumberAsInt() &&
+                            k.count == mk.Get("count").GetNumberAsDouble());
+      EXPECT_TRUE(found) << who << " at " << t;
+    }
+  };
+  check(m.scenes[0].extras, {0, 1});
+  check(m.animations[0].extras, {0, 1});
+  check(m.animations[1].extras, {0});
+  check(m.animations[2].extras, {1});
 }
 
 TEST_F(GltfExportTest, RotationsAreUnitAndSignContinuous) {
@@ -207,13 +293,14 @@ TEST_F(GltfExportTest, RotationsAreUnitAndSignContinuous) {
   }
 }
 
-// The decoded animation reproduces Motion::sample at every key pose and every keyframe.
+// The decoded animation reproduces Motion::sample at every frame, and between frames is the
+// linear interpolation of its neighbours.
 TEST_F(GltfExportTest, DecodedPosesEqualTheSampledMotion) {
   for (const auto& s : *scores_) {
     const motion::Motion& mo = s->motion;
     const tinygltf::Model m = round_trip(export_glb(mo));
-    for (std::size_t d = 0; d < m.animations.size(); ++d) {
-      const auto& a = m.animations[d];
+    for (std::size_t d = 0; d < mo.dancer_count(); ++d) {
+      const auto& a = m.animations[own_animation(m, d)];
       std::vector<float> t;
       std::array<std::vector<float>, kJointCount> rot;
       std::vector<float> root;
@@ -226,30 +313,28 @@ TEST_F(GltfExportTest, DecodedPosesEqualTheSampledMotion) {
         else
           root = floats(m, smp.output);
       }
-      std::vector<double> check;
-      for (const auto& k : mo.dancer(d).keys) check.push_back(k.time);
-      // the exporter's own (double) sample times: a keyframe holds the pose at that time
-      const std::vector<double> times = sample_times(mo, d, 30.0);
+      const std::vector<double> times = sample_times(mo, 30.0);
       ASSERT_EQ(times.size(), t.size());
-      for (std::size_t i = 0; i < times.size(); i += 7) check.push_back(times[i]);
       std::array<glm::quat, kJointCount> local{};
-      for (double time : check) {
+      for (std::size_t i = 0; i < times.size(); ++i) {
         glm::vec3 r;
-        mo.sample(d, time, {}, local, r);
+        mo.sample(d, times[i], {}, local, r);
         for (std::size_t j = 0; j < kJointCount; ++j) {
-          const glm::quat g = evaluate(t, rot[j], time);
+          const glm::quat g = quat_at(rot[j], i);
           glm::quat e = glm::normalize(local[j]);
           if (glm::dot(e, g) < 0.0f) e = -e;
           for (int c = 0; c < 4; ++c)
-            ASSERT_NEAR(g[c], e[c], 1e-4f)
+            ASSERT_NEAR(g[c], e[c], 1e-5f)
                 << s->file << " dancer " << d << " joint "
-                << skeleton::name(static_cast<JointId>(j)) << " t=" << time;
+                << skeleton::name(static_cast<JointId>(j)) << " frame " << i;
         }
-        std::size_t i = 0;
-        while (i + 1 < t.size() && t[i] < static_cast<float>(time)) ++i;
-        if (t[i] == static_cast<float>(time)) {
-          for (int c = 0; c < 3; ++c) EXPECT_NEAR(root[i * 3 + c], r[c], 1e-5f);
-        }
+        for (int c = 0; c < 3; ++c) EXPECT_NEAR(root[i * 3 + c], r[c], 1e-5f);
+      }
+      // halfway between two frames: the slerp of the two
+      if (t.size() > 2) {
+        const double mid = 0.5 * (times[1] + times[2]);
+        const glm::quat g = evaluate(t, rot[1], mid);
+        EXPECT_LT(angle_between(g, glm::slerp(quat_at(rot[1], 1), quat_at(rot[1], 2), 0.5f)), 1e-4f);
       }
     }
   }
@@ -265,10 +350,10 @@ TEST_F(GltfExportTest, DancerSelectionAndEffortOverride) {
   ASSERT_EQ(m.animations.size(), 1u);
   EXPECT_EQ(m.animations[0].name, "D");
   ASSERT_EQ(m.skins.size(), 1u);
+  EXPECT_EQ(m.nodes[joint_node(0, JointId::hips)].name, "hips");  // one dancer: plain names
   const auto& a = m.animations[0];
   const std::vector<float> t = floats(m, a.samplers[0].input);
-  EXPECT_LE(t.size(), static_cast<std::size_t>(s.motion.duration() * 12.0) + 2 +
-                          s.motion.dancer(1).keys.size());
+  EXPECT_EQ(t.size(), static_cast<std::size_t>(std::ceil(s.motion.duration() * 12.0 - 1e-9)) + 1);
   // channel 1 is joint 0 (hips) rotation: compare one mid-motion keyframe with the override
   const auto& c = a.channels[1];
   ASSERT_EQ(c.target_path, "rotation");
@@ -280,17 +365,15 @@ TEST_F(GltfExportTest, DancerSelectionAndEffortOverride) {
   EXPECT_LT(angle_between(quat_at(q, i), local[0]), 1e-3f);
 }
 
-TEST(SampleTimes, GridPlusKeysStrictlyIncreasing) {
+TEST(SampleTimes, TheFrameGridFromZeroToTheFirstFrameAtOrPastTheEnd) {
   const auto c = testing::compile_file("tests/engine/exports/data/solo.bmn");
   ASSERT_TRUE(c);
-  const auto t = sample_times(c->motion, 0, 30.0);
-  ASSERT_FALSE(t.empty());
+  const auto t = sample_times(c->motion, 30.0);
+  ASSERT_GE(t.size(), 2u);
   EXPECT_EQ(t.front(), 0.0);
-  EXPECT_EQ(t.back(), c->motion.duration());
-  for (std::size_t i = 1; i < t.size(); ++i) {
-    EXPECT_GT(static_cast<float>(t[i]), static_cast<float>(t[i - 1]));
-    EXPECT_LE(t[i] - t[i - 1], 1.0 / 30.0 + 1e-9);
-  }
+  for (std::size_t i = 0; i < t.size(); ++i) EXPECT_EQ(t[i], static_cast<double>(i) / 30.0);
+  EXPECT_GE(t.back(), c->motion.duration() - 1e-9);
+  EXPECT_LT(t[t.size() - 2], c->motion.duration());
 }
 
 }  // namespace
