@@ -33,11 +33,13 @@ configure_file(${CMAKE_CURRENT_BINARY_DIR}/openapi_json.cpp.in
 
 # server_service: the rehearsal service (Beast HTTP + WebSocket, SQLite, rooms).
 add_library(server_service STATIC
-  config.cpp io_pool.cpp metrics.cpp service.cpp server.cpp
+  config.cpp io_pool.cpp metrics.cpp process_metrics.cpp service.cpp server.cpp
   storage/store.cpp scores/compiled.cpp rooms/room.cpp rooms/registry.cpp
   http/api.cpp http/listener.cpp http/session.cpp http/sha256.cpp ws/session.cpp
   ${CMAKE_CURRENT_BINARY_DIR}/openapi_json.cpp)
 target_include_directories(server_service PUBLIC ${PROJECT_SOURCE_DIR})
+set_source_files_properties(metrics.cpp PROPERTIES COMPILE_DEFINITIONS
+  "ARABESQUE_VERSION=\"${PROJECT_VERSION}\";ARABESQUE_BUILD_TYPE=\"${CMAKE_BUILD_TYPE}\"")
 target_compile_definitions(server_service PRIVATE ARABESQUE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 target_link_libraries(server_service
   PUBLIC server_routing server_room_clock engine proto Boost::headers SQLite::SQLite3

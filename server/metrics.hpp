@@ -1,17 +1,28 @@
 // Process-wide counters of the service, rendered in the Prometheus text format (0.0.4) at
-// /metrics. Every member is safe to update from any thread (relaxed atomics).
+// /metrics. Every member is safe to update from any thread (relaxed atomics; the per-route
+// request series under a mutex).
+//
+// Families (besides the members below): arabesque_http_requests_total{route,method,status} and
+// the histogram arabesque_http_request_duration_seconds{route,method,status} (from the request
+// head to the answer handed to the socket), `route` being the OpenAPI path template
+// ("/api/scores/{id}"), "static" (the viewer's files), "options" or "none" (no route: not
+// found, malformed); `method` one of GET HEAD POST PUT DELETE OPTIONS, else "other".
+// render() also writes the process_* families (process_metrics.hpp), arabesque_build_info and
+// whatever `extra` holds (the store's size, added by the HTTP layer).
 #pragma once
 
 #include <array>
 #include <atomic>
 #include <cstdint>
+#include <map>
+#include <mutex>
 #include <string>
+#include <string_view>
+#include <tuple>
 
 namespace server {
 
 struct Metrics {
-  std::atomic<std::int64_t> http_requests{0};    // requests answered (any status)
-  std::atomic<std::int64_t> http_errors{0};      // answered with 4xx/5xx
   std::atomic<std::int64_t> sockets{0};          // open room WebSockets (gauge)
   std::atomic<std::int64_t> rooms{0};            // live rooms (gauge)
   std::atomic<std::int64_t> frames_sent{0};      // binary frames written to sockets
@@ -31,8 +42,23 @@ struct Metrics {
   std::atomic<std::int64_t> tick_count{0};
   std::atomic<std::int64_t> tick_sum_ns{0};
 
+  // HTTP request latency buckets, seconds; last bucket +Inf.
+  static constexpr std::array<double, 14> kRequestBuckets = {
+      0.0005, 0.001, 0.0025, 0.005, 0.01, 0.025, 0.05, 0.1, 0.25, 0.5, 1.0, 2.5, 5.0, 10.0};
+
   void observe_tick(double seconds);
-  std::string render() const;
+  void observe_request(std::string_view route, std::string_view method, unsigned status,
+                       double seconds);
+  std::string render(std::string_view extra = {}) const;
+
+ private:
+  struct RequestSeries {
+    std::array<std::int64_t, kRequestBuckets.size() + 1> buckets{};
+    std::int64_t count = 0;
+    double sum = 0.0;
+  };
+  mutable std::mutex requests_mu_;
+  std::map<std::tuple<std::string, std::string, unsigned>, RequestSeries> requests_;
 };
 
 }  // namespace server

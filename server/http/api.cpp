@@ -4,7 +4,9 @@
 
 #include <boost/asio/ip/address.hpp>
 
+#include <charconv>
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
@@ -13,6 +15,7 @@
 
 #include "engine/avatar/avatar.hpp"
 #include "engine/exports/bvh_export.hpp"
+#include "engine/exports/frame_grid.hpp"
 #include "engine/exports/gltf_export.hpp"
 #include "server/http/router.hpp"
 #include "server/http/sha256.hpp"
@@ -144,6 +147,50 @@ CompiledRevision compiled_revision(Service& s, const Match& m, const Request& re
   return out;
 }
 
+// The export routes' query (`?dancer=ID`, `?fps=N`, `?units=m|cm`); on a bad value `bad` holds
+// the 400 (or the 404 of an unknown dancer).
+struct ExportParams {
+  double fps = 30.0;
+  std::optional<std::size_t> dancer;
+  double units_per_metre = 1.0;
+};
+ExportParams export_params(const Match& m, const engine::motion::Motion& motion, const Request& req,
+                           std::optional<Response>& bad) {
+  ExportParams out;
+  if (const auto v = m.query.get("fps")) {
+    double f = 0.0;
+    const char* end = v->data() + v->size();
+    const auto [p, ec] = std::from_chars(v->data(), end, f);
+    if (v->empty() || ec != std::errc() || p != end || !(f >= kMinExportFps && f <= kMaxExportFps)) {
+      bad = problem_for(req, 400, "Bad Request", "fps must be a number from 1 to 1000");
+      return out;
+    }
+    out.fps = f;
+  }
+  if (const auto v = m.query.get("units")) {
+    if (*v == "cm") {
+      out.units_per_metre = 100.0;
+    } else if (*v != "m") {
+      bad = problem_for(req, 400, "Bad Request", "units must be m or cm");
+      return out;
+    }
+  }
+  if (const auto want = m.query.get("dancer")) {
+    for (std::size_t d = 0; d < motion.dancer_count(); ++d)
+      if (motion.dancer(d).id == *want) out.dancer = d;
+    if (!out.dancer) {
+      std::string known;
+      for (std::size_t d = 0; d < motion.dancer_count(); ++d)
+        known += (d ? ", " : "") + motion.dancer(d).id;
+      bad = problem_for(req, 404, "Not Found",
+                        "no dancer " + want->substr(0, 64) + " in the score; its dancers are " +
+                            known,
+                        kProblemNoSuchDancer);
+    }
+  }
+  return out;
+}
+
 // Parses and compiles a submitted score; a 4xx problem when it is not acceptable.
 std::optional<Response> compile_body(Service& s, const Request& req, scores::CompileResult& out) {
   if (!media_type_is(req, "text/plain"))
@@ -155,7 +202,7 @@ std::optional<Response> compile_body(Service& s, const Request& req, scores::Com
   json errors = json::array();
   for (const auto& d : out.errors)
     errors.push_back({{"line", d.pos.line}, {"column", d.pos.column}, {"message", d.message}});
-  json p = {{"type", "urn:arabesque:problem:invalid-score"},
+  json p = {{"type", std::string(kProblemInvalidScore)},
             {"title", "The score is not valid"},
             {"status", 422},
             {"detail", std::to_string(out.errors.size()) + " error(s) in the score; nothing "
@@ -219,11 +266,6 @@ Response static_file(const Service& s, const Request& req, const Match& m) {
   if (html) csp_scripts = inline_script_hashes(body);
   Response res = make(200, req, std::move(body), type);
   if (html) res.set("Content-Security-Policy", content_security_policy(csp_scripts));
-  if (req.method() == bhttp::verb::head) {
-    const auto size = res.body().size();
-    res.body().clear();
-    res.content_length(size);
-  }
   return res;
 }
 
@@ -303,9 +345,28 @@ Response create_room(Service& s, const Request& req) {
 
 }  // namespace
 
+std::string_view problem_type(unsigned status) {
+  switch (status) {
+    case 400: return kProblemBadRequest;
+    case 401: return kProblemUnauthorized;
+    case 403: return kProblemForbiddenOrigin;
+    case 404: return kProblemNotFound;
+    case 405: return kProblemMethodNotAllowed;
+    case 413: return kProblemTooLarge;
+    case 415: return kProblemUnsupportedMediaType;
+    case 422: return kProblemInvalidScore;
+    case 426: return kProblemUpgradeRequired;
+    case 431: return kProblemHeadersTooLarge;
+    case 500: return kProblemInternal;
+    case 501: return kProblemNotImplemented;
+    case 507: return kProblemStorageFull;
+    default: return status >= 500 ? kProblemUnavailable : kProblemBadRequest;
+  }
+}
+
 Response problem(unsigned status, std::string_view title, std::string_view detail, unsigned version,
                  bool keep_alive, std::string_view type) {
-  json p = {{"type", type.empty() ? "about:blank" : std::string(type)},
+  json p = {{"type", std::string(type.empty() ? problem_type(status) : type)},
             {"title", std::string(title)},
             {"status", status},
             {"detail", std::string(detail)}};
@@ -334,8 +395,9 @@ std::optional<Response> check_access(const Service& s, const Request& req, bool 
     for (const auto& o : s.config.origins) allowed = allowed || normalize_origin(o) == given;
     if (!allowed)
       return problem_for(req, 403, "Forbidden",
-                         "pages from origin " + std::string(origin) +
-                             " may not use this service (see serve --origin)");
+                         "pages from origin " + std::string(origin).substr(0, 200) +
+                             " may not use this service (see serve --origin)",
+                         kProblemForbiddenOrigin);
   }
   if (write && !s.config.token.empty()) {
     const std::string_view auth = req[bhttp::field::authorization];
@@ -343,9 +405,16 @@ std::optional<Response> check_access(const Service& s, const Request& req, bool 
         iequals_prefix(auth, "bearer ") && constant_time_equal(auth.substr(7), s.config.token);
     const bool query = !query_token.empty() && constant_time_equal(query_token, s.config.token);
     if (!bearer && !query) {
+      // RFC 6750 §3.1: a token that was given and is wrong is invalid_token; none given, no code
+      const bool given = !auth.empty() || !query_token.empty();
       Response r = problem_for(req, 401, "Unauthorized",
-                               "this needs the service's access token: Authorization: Bearer T");
-      r.set(bhttp::field::www_authenticate, "Bearer realm=\"arabesque\"");
+                               given ? "the access token is not this service's"
+                                     : "this needs the service's access token: Authorization: Bearer T",
+                               given ? kProblemInvalidToken : kProblemUnauthorized);
+      r.set(bhttp::field::www_authenticate,
+            given ? "Bearer realm=\"arabesque\", error=\"invalid_token\", "
+                    "error_description=\"the access token is not this service's\""
+                  : "Bearer realm=\"arabesque\"");
       return r;
     }
   }
@@ -434,9 +503,10 @@ std::optional<Response> check_head(const Service& s, const Request& req) {
   }
   // (an HTTP/1.0 request without Host comes from no browser, so it cannot be a rebinding)
   if (s.config.token.empty() && hosts == 1 && !host_allowed(s.config, req[bhttp::field::host]))
-    return refuse(403, "Forbidden",
-                  "Host \"" + std::string(req[bhttp::field::host]).substr(0, 100) +
-                      "\" is not a name of this service (see serve --allowed-host)");
+    return problem(403, "Forbidden",
+                   "Host \"" + std::string(req[bhttp::field::host]).substr(0, 100) +
+                       "\" is not a name of this service (see serve --allowed-host)",
+                   v, false, kProblemForbiddenHost);
   return std::nullopt;
 }
 
@@ -450,7 +520,56 @@ void add_security_headers(Response& res) {
   }
 }
 
-Response handle(Service& s, const Request& req, const Match& m) {
+namespace {
+
+// arabesque_store_bytes{file}: the database's files on disk (stat only: /metrics is answered on
+// the I/O threads and never waits for the store's lock).
+std::string store_metrics(const Service& s) {
+  std::string out =
+      "# HELP arabesque_store_bytes Size of the score database's files on disk.\n"
+      "# TYPE arabesque_store_bytes gauge\n";
+  for (const auto& [file, suffix] : {std::pair{"database", ""}, std::pair{"wal", "-wal"},
+                                     std::pair{"shm", "-shm"}}) {
+    std::error_code ec;
+    const auto size = std::filesystem::file_size(s.store->path() + suffix, ec);
+    out += "arabesque_store_bytes{file=\"" + std::string(file) + "\"} " +
+           std::to_string(ec ? 0 : size) + "\n";
+  }
+  return out;
+}
+
+// The request's Origin when it is one of --origin (a cross-origin page allowed to read).
+std::optional<std::string> cors_origin(const Service& s, const Request& req) {
+  const std::string_view origin = req[bhttp::field::origin];
+  if (origin.empty()) return std::nullopt;
+  const std::string given = normalize_origin(origin);
+  for (const auto& o : s.config.origins)
+    if (normalize_origin(o) == given) return std::string(origin);
+  return std::nullopt;
+}
+
+// OPTIONS: a CORS preflight, or the path's methods.
+Response options(const Service& s, const Request& req, const Match& m) {
+  const bool preflight = !req[bhttp::field::origin].empty() &&
+                         !req[bhttp::field::access_control_request_method].empty();
+  if (preflight) {
+    if (auto denied = check_access(s, req, false)) return *denied;
+    if (!cors_origin(s, req))  // the page's own origin: no preflight is ever needed
+      return problem_for(req, 403, "Forbidden",
+                         "cross-origin requests are answered for the --origin values only",
+                         kProblemForbiddenOrigin);
+  }
+  Response res = make(204, req, "", "");
+  res.set(bhttp::field::allow, m.allow);
+  if (preflight) {
+    res.set(bhttp::field::access_control_allow_methods, m.allow);
+    res.set(bhttp::field::access_control_allow_headers, "Authorization, Content-Type");
+    res.set(bhttp::field::access_control_max_age, "600");
+  }
+  return res;
+}
+
+Response respond(Service& s, const Request& req, const Match& m) {
   const bool write = req.method() == bhttp::verb::post || req.method() == bhttp::verb::put ||
                      req.method() == bhttp::verb::delete_;
   switch (m.route) {
@@ -465,6 +584,8 @@ Response handle(Service& s, const Request& req, const Match& m) {
       r.set(bhttp::field::allow, m.allow);
       return r;
     }
+    case Route::options:
+      return options(s, req, m);
     default:
       break;
   }
@@ -481,7 +602,8 @@ Response handle(Service& s, const Request& req, const Match& m) {
           return problem_for(req, 503, "Service Unavailable", "the database does not answer or is corrupt");
         return json_response(200, req, {{"status", "ready"}});
       case Route::metrics:
-        return make(200, req, s.metrics.render(), "text/plain; version=0.0.4; charset=utf-8");
+        return make(200, req, s.metrics.render(store_metrics(s)),
+                    "text/plain; version=0.0.4; charset=utf-8");
       case Route::openapi:
         return make(200, req, std::string(kOpenApiJson), "application/json");
       case Route::scores_list: {
@@ -544,30 +666,42 @@ Response handle(Service& s, const Request& req, const Match& m) {
         if (bad) return *bad;
         const auto& r = rc.revision;
         const auto& c = rc.compiled;
-        const double fps = engine::exports::GltfExportOptions{}.fps;
+        const auto opts = export_params(m, c->motion, req, bad);
+        if (bad) return *bad;
+        const double fps = opts.fps;
         const std::size_t dancers =
-            m.route == Route::score_export_glb ? c->motion.dancer_count() : 1;
-        const double frames = (std::ceil(c->motion.duration() * fps) + 1.0) *
-                              static_cast<double>(dancers);
-        if (frames > static_cast<double>(kMaxExportDancerFrames))
+            m.route == Route::score_export_glb
+                ? (opts.dancer ? 1 : c->motion.dancer_count())
+                : 1;
+        const double frames =
+            static_cast<double>(engine::exports::last_frame(c->motion.duration(), fps) + 1) *
+            static_cast<double>(dancers);
+        if (frames > static_cast<double>(kMaxExportDancerFrames)) {
+          char fps_text[32];
+          std::snprintf(fps_text, sizeof fps_text, "%g", fps);
           return problem_for(
               req, 422, "The export is too long",
               "this export would hold " + std::to_string(static_cast<long long>(frames)) +
-                  " sampled poses (dancers x frames at " + std::to_string(static_cast<int>(fps)) +
-                  " fps); the limit is " + std::to_string(kMaxExportDancerFrames) +
-                  ". Export one dancer (export.bvh?dancer=ID) or a shorter score",
-              "urn:arabesque:problem:export-too-long");
+                  " sampled poses (dancers x frames at " + fps_text + " fps); the limit is " +
+                  std::to_string(kMaxExportDancerFrames) +
+                  ". Export one dancer (?dancer=ID), at a lower ?fps, or a shorter score",
+              kProblemExportTooLong);
+        }
         ExportSlot slot(s.exports_running);
         if (!slot) {
           Response busy = problem_for(req, 503, "Service Unavailable",
-                                      "another export is being written; retry in a moment");
+                                      "another export is being written; retry in a moment",
+                                      kProblemExportBusy);
           busy.set(bhttp::field::retry_after, "2");
           return busy;
         }
         const std::string base = "attachment; filename=\"" + r.id + "-r" +
                                  std::to_string(r.revision);
         if (m.route == Route::score_export_glb) {
-          const auto bytes = engine::exports::export_glb(c->motion);
+          engine::exports::GltfExportOptions o;
+          o.fps = fps;
+          if (opts.dancer) o.dancers = {*opts.dancer};
+          const auto bytes = engine::exports::export_glb(c->motion, o);
           if (!glb_complete(bytes))
             return problem_for(req, 500, "Internal Server Error", "the GLB could not be written");
           Response res = make(200, req, std::string(bytes.begin(), bytes.end()), "model/gltf-binary");
@@ -576,16 +710,9 @@ Response handle(Service& s, const Request& req, const Match& m) {
         }
         // BVH holds one skeleton: the first dancer, or ?dancer=ID
         engine::exports::BvhOptions o;
-        if (const auto want_q = m.query.get("dancer")) {
-          const std::string want(*want_q);
-          bool found = false;
-          for (std::size_t d = 0; d < c->motion.dancer_count(); ++d)
-            if (c->motion.dancer(d).id == want) {
-              o.dancer = d;
-              found = true;
-            }
-          if (!found) return problem_for(req, 404, "Not Found", "no dancer " + want + " in the score");
-        }
+        o.fps = fps;
+        o.dancer = opts.dancer.value_or(0);
+        o.units_per_metre = opts.units_per_metre;
         Response res = make(200, req, engine::exports::export_bvh(c->motion, o), "text/plain; charset=utf-8");
         res.set(bhttp::field::content_disposition, base + ".bvh\"");
         return res;
@@ -636,6 +763,24 @@ Response handle(Service& s, const Request& req, const Match& m) {
     return problem_for(req, 500, "Internal Server Error", "the request failed");
   }
   return problem_for(req, 404, "Not Found", "no such resource");
+}
+
+}  // namespace
+
+Response handle(Service& s, const Request& req, const Match& m) {
+  Response res = respond(s, req, m);
+  if (req.method() == bhttp::verb::head) {
+    const auto size = res.body().size();
+    res.body().clear();
+    res.content_length(size);
+  }
+  if (const auto origin = cors_origin(s, req)) {
+    res.set(bhttp::field::access_control_allow_origin, *origin);
+    res.set(bhttp::field::access_control_expose_headers,
+            "Content-Disposition, Content-Location, Location, Retry-After, WWW-Authenticate");
+  }
+  if (!req[bhttp::field::origin].empty()) res.set(bhttp::field::vary, "Origin");
+  return res;
 }
 
 }  // namespace server::http

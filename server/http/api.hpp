@@ -4,7 +4,17 @@
 //
 // Contract:
 //  - Every 4xx/5xx answer is application/problem+json (RFC 9457): type, title, status, detail,
-//    plus `errors` [{line, column, message}] for a rejected score (422).
+//    plus `errors` [{line, column, message}] for a rejected score (422). `type` is one of the
+//    kProblem* URIs below, one per kind of error (documented in openapi.json, Problem), never
+//    "about:blank".
+//  - HEAD is answered as GET with the same headers (Content-Length too) and no body.
+//  - CORS (Fetch standard): a request whose Origin is one of --origin gets
+//    Access-Control-Allow-Origin with that origin, Vary: Origin and the exposed headers; an
+//    OPTIONS preflight (Origin and Access-Control-Request-Method) from such an origin is 204
+//    with the path's methods, the request headers Authorization and Content-Type, and a max age;
+//    from any other origin 403. A plain OPTIONS is 204 with Allow.
+//  - A 401 carries WWW-Authenticate: Bearer realm="arabesque", plus error="invalid_token"
+//    (RFC 6750 §3.1) when a token was given and is not the service's.
 //  - A 201 for a score is sent only after the SQLite commit returned.
 //  - Writes (POST/PUT/DELETE) need the access token when one is configured, and a browser
 //    Origin from the allowlist (or the same origin).
@@ -29,7 +39,36 @@ inline constexpr std::size_t kMaxScoreBody = 4u * 1024u * 1024u;  // POST/PUT /a
 inline constexpr std::size_t kMaxOtherBody = 64u * 1024u;         // every other request
 inline constexpr std::size_t kMaxHeaderBytes = 16u * 1024u;       // request line + headers
 
-// A problem+json response (RFC 9457). `type` "about:blank" unless given.
+// The problem types (RFC 9457 `type`), one per kind of error.
+inline constexpr std::string_view kProblemBadRequest = "urn:arabesque:problem:bad-request";
+inline constexpr std::string_view kProblemUnauthorized = "urn:arabesque:problem:token-required";
+inline constexpr std::string_view kProblemInvalidToken = "urn:arabesque:problem:invalid-token";
+inline constexpr std::string_view kProblemForbiddenOrigin = "urn:arabesque:problem:forbidden-origin";
+inline constexpr std::string_view kProblemForbiddenHost = "urn:arabesque:problem:forbidden-host";
+inline constexpr std::string_view kProblemNotFound = "urn:arabesque:problem:not-found";
+inline constexpr std::string_view kProblemNoSuchDancer = "urn:arabesque:problem:no-such-dancer";
+inline constexpr std::string_view kProblemMethodNotAllowed =
+    "urn:arabesque:problem:method-not-allowed";
+inline constexpr std::string_view kProblemTooLarge = "urn:arabesque:problem:too-large";
+inline constexpr std::string_view kProblemUnsupportedMediaType =
+    "urn:arabesque:problem:unsupported-media-type";
+inline constexpr std::string_view kProblemInvalidScore = "urn:arabesque:problem:invalid-score";
+inline constexpr std::string_view kProblemExportTooLong = "urn:arabesque:problem:export-too-long";
+inline constexpr std::string_view kProblemUpgradeRequired =
+    "urn:arabesque:problem:upgrade-required";
+inline constexpr std::string_view kProblemHeadersTooLarge =
+    "urn:arabesque:problem:headers-too-large";
+inline constexpr std::string_view kProblemInternal = "urn:arabesque:problem:internal";
+inline constexpr std::string_view kProblemNotImplemented = "urn:arabesque:problem:not-implemented";
+inline constexpr std::string_view kProblemUnavailable = "urn:arabesque:problem:unavailable";
+inline constexpr std::string_view kProblemExportBusy = "urn:arabesque:problem:export-busy";
+inline constexpr std::string_view kProblemStorageFull = "urn:arabesque:problem:storage-full";
+
+// The type of a status whose kind is not named more precisely (400 bad-request, 404 not-found,
+// ...; unavailable for any other 5xx, bad-request for any other 4xx).
+std::string_view problem_type(unsigned status);
+
+// A problem+json response (RFC 9457). `type` problem_type(status) unless given.
 Response problem(unsigned status, std::string_view title, std::string_view detail,
                  unsigned version = 11, bool keep_alive = true, std::string_view type = {});
 
@@ -70,9 +109,12 @@ std::string normalize_origin(std::string_view origin);
 void add_security_headers(Response& res);
 
 // Exports: at most kMaxExportDancerFrames sampled poses (dancers x frames at the export's
-// frame rate) per export, past it 422 (urn:arabesque:problem:export-too-long); at most
-// kMaxConcurrentExports at once, past it 503 with Retry-After.
+// frame rate) per export, past it 422 (kProblemExportTooLong); at most kMaxConcurrentExports
+// at once, past it 503 (kProblemExportBusy) with Retry-After. `?fps=` is kMinExportFps to
+// kMaxExportFps (default 30).
 inline constexpr std::size_t kMaxExportDancerFrames = 54000;  // 30 min of one dancer at 30 fps
 inline constexpr int kMaxConcurrentExports = 1;
+inline constexpr double kMinExportFps = 1.0;
+inline constexpr double kMaxExportFps = 1000.0;
 
 }  // namespace server::http

@@ -58,27 +58,42 @@ bool parse_query(std::string_view q, Query& out, std::string& error) {
 }
 
 // `path` is a table template ("/api/scores/{id}"); `seg` the request's decoded segments. The
-// {id} segment, when there is one, goes to `id`.
-bool path_matches(std::string_view path, const std::vector<std::string_view>& seg,
-                  std::string_view& id) {
+// {id} segment, when there is one, goes to `id`. bad_id: the path is the template's but its id
+// breaks kIdPattern.
+enum class PathMatch { no, yes, bad_id };
+PathMatch path_matches(std::string_view path, const std::vector<std::string_view>& seg,
+                       std::string_view& id) {
   std::size_t i = 0;
   std::size_t at = 1;  // after the leading '/'
+  bool id_ok = true;
   while (at <= path.size()) {
     const std::size_t slash = path.find('/', at);
     const std::string_view part =
         path.substr(at, (slash == std::string_view::npos ? path.size() : slash) - at);
-    if (i >= seg.size()) return false;
+    if (i >= seg.size()) return PathMatch::no;
     if (part == "{id}") {
-      if (!valid_id(seg[i])) return false;
+      id_ok = valid_id(seg[i]);
       id = seg[i];
     } else if (part != seg[i]) {
-      return false;
+      return PathMatch::no;
     }
     ++i;
     if (slash == std::string_view::npos) break;
     at = slash + 1;
   }
-  return i == seg.size();
+  if (i != seg.size()) return PathMatch::no;
+  return id_ok ? PathMatch::yes : PathMatch::bad_id;
+}
+
+// Adds `method` to a comma-separated Allow value once (GET brings HEAD along).
+void allow_method(std::string& allow, std::string_view method) {
+  auto add = [&](std::string_view m) {
+    if (allow.find(m) != std::string::npos) return;
+    if (!allow.empty()) allow += ", ";
+    allow += m;
+  };
+  add(method);
+  if (method == "GET") add("HEAD");
 }
 
 // Whether `key` is one of the comma-separated `keys`.
@@ -163,35 +178,47 @@ Match match(std::string_view method, std::string_view target) {
     return r;
   };
 
-  // the table: every row whose path matches, then the one with this method
+  // the table: every row whose path matches, then the one with this method (HEAD: GET's)
   std::string allow;
   std::string_view id;
+  bool bad_id = false;
+  const RouteSpec* found = nullptr;
+  std::string_view found_id;
   for (const auto& spec : routes()) {
     id = {};
-    if (!path_matches(spec.path, seg, id)) continue;
-    if (spec.method != method) {
-      if (allow.find(spec.method) == std::string::npos) {
-        if (!allow.empty()) allow += ", ";
-        allow += spec.method;
-      }
+    const PathMatch pm = path_matches(spec.path, seg, id);
+    if (pm == PathMatch::no) continue;
+    if (pm == PathMatch::bad_id) {
+      bad_id = true;
       continue;
     }
+    allow_method(allow, spec.method);
+    const bool same = spec.method == method || (method == "HEAD" && spec.method == "GET");
+    if (same && !found) {
+      found = &spec;
+      found_id = id;
+    }
+  }
+  if (found) {
     Match r;
-    r.route = spec.route;
-    r.spec = &spec;
-    r.id = std::string(id);
+    r.route = found->route;
+    r.spec = found;
+    r.id = std::string(found_id);
     for (const auto& [k, v] : query.params)
-      if (!key_listed(spec.query, k))
+      if (!key_listed(found->query, k))
         return bad("unknown query parameter \"" + k.substr(0, 64) + "\"" +
-                   (spec.query.empty() ? std::string(" (this route takes none)")
-                                       : " (this route takes " + std::string(spec.query) + ")"));
+                   (found->query.empty() ? std::string(" (this route takes none)")
+                                         : " (this route takes " + std::string(found->query) + ")"));
     return finish(std::move(r));
   }
   if (!allow.empty()) {
-    m.route = Route::method_not_allowed;
+    allow_method(allow, "OPTIONS");
+    m.route = method == "OPTIONS" ? Route::options : Route::method_not_allowed;
     m.allow = std::move(allow);
     return finish(std::move(m));
   }
+  if (bad_id)
+    return bad("an id is 1 to 64 of A-Z a-z 0-9 . _ - and does not start with '.'");
   if (!seg.empty() && (seg[0] == "api" || seg[0] == "ws")) return finish(m);
 
   // the viewer's static files
@@ -212,8 +239,8 @@ Match match(std::string_view method, std::string_view target) {
     r.route = Route::static_file;
     r.file = std::move(file);
   } else {
-    r.route = Route::method_not_allowed;
-    r.allow = "GET, HEAD";
+    r.route = method == "OPTIONS" ? Route::options : Route::method_not_allowed;
+    r.allow = "GET, HEAD, OPTIONS";
   }
   return finish(std::move(r));
 }
@@ -231,8 +258,9 @@ const std::vector<RouteSpec>& routes() {
       {"PUT", "/api/scores/{id}", Route::score_put, true},
       {"DELETE", "/api/scores/{id}", Route::score_delete},
       {"GET", "/api/scores/{id}/poses", Route::score_poses, false, "revision"},
-      {"GET", "/api/scores/{id}/export.glb", Route::score_export_glb, false, "revision"},
-      {"GET", "/api/scores/{id}/export.bvh", Route::score_export_bvh, false, "revision,dancer"},
+      {"GET", "/api/scores/{id}/export.glb", Route::score_export_glb, false, "revision,dancer,fps"},
+      {"GET", "/api/scores/{id}/export.bvh", Route::score_export_bvh, false,
+       "revision,dancer,fps,units"},
       {"GET", "/api/rooms", Route::rooms_list},
       {"POST", "/api/rooms", Route::rooms_create},
       {"GET", "/api/rooms/{id}", Route::room_get},

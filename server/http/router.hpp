@@ -7,9 +7,13 @@
 //    "." / ".." segment or a hidden ("."-prefixed) segment of a static path gives not_found or
 //    bad_request, never a path outside the viewer folder.
 //  - Path parameters (score and room ids) match kIdPattern: 1..64 bytes of [A-Za-z0-9._-], not
-//    starting with '.'.
+//    starting with '.'. A path that is a route's but for an id breaking the pattern is
+//    bad_request (not not_found).
 //  - Every route is a row of routes(); a query key that its row does not list is bad_request
-//    (the viewer's static files take any query). route_table() lists every (method, OpenAPI
+//    (the viewer's static files take any query).
+//  - HEAD is answered wherever GET is (RFC 9110 §9.3.2: the GET's headers, no body); the match
+//    is the GET row's. OPTIONS on any known path is Route::options with `allow` set (CORS
+//    preflights are answered there). `allow` lists GET with HEAD, and OPTIONS. route_table() lists every (method, OpenAPI
 //    path template) of the table; tests compare it with server/http/openapi.json.
 #pragma once
 
@@ -24,6 +28,7 @@ namespace server::http {
 enum class Route {
   not_found,           // no such resource
   method_not_allowed,  // the path exists, not with this method (see Match::allow)
+  options,             // OPTIONS on a path that exists (see Match::allow)
   bad_request,         // the target is malformed (bad escape, not origin-form, bad query)
   livez,
   readyz,
@@ -78,7 +83,7 @@ struct Match {
   const RouteSpec* spec = nullptr;  // the table row, for every route but static_file and errors
   std::string id;     // the {id} of the path, when the route has one
   std::string file;   // static_file: path relative to the viewer folder, '/'-separated, safe
-  std::string allow;  // method_not_allowed: the Allow header value ("GET, PUT, DELETE")
+  std::string allow;  // method_not_allowed, options: the Allow value ("GET, HEAD, PUT, OPTIONS")
   Query query;
   std::string error;  // bad_request: why, in English
 };

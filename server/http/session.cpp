@@ -161,6 +161,7 @@ void Session::on_header(beast::error_code ec, std::size_t) {
     return fail(ec, "read");
   method_ = "-";
   target_ = "-";
+  match_ = {};
   if (ec) {
     if (ec == beast::http::error::body_limit)
       return send(problem(413, "Content Too Large",
@@ -262,6 +263,7 @@ void Session::upgrade() {
   }
   auto room = service_.rooms.get(m.id);
   if (!room) return send(problem(404, "Not Found", "no room " + m.id, v, false));
+  observe(101);
   log(101, 0);
   handed_over_ = true;
   stream_.expires_never();
@@ -282,8 +284,7 @@ void Session::send(Response res) {
   if (draining_) res.keep_alive(false);
   if (service_.draining) res.keep_alive(false);
   const unsigned status = res.result_int();
-  service_.metrics.http_requests++;
-  if (status >= 400) service_.metrics.http_errors++;
+  observe(status);
   log(status, res.body().size());
   add_security_headers(res);
   response_ = std::make_shared<Response>(std::move(res));
@@ -326,6 +327,16 @@ std::string redact_query(std::string_view target) {
     rest = rest.substr(amp + 1);
   }
   return out;
+}
+
+void Session::observe(unsigned status) const {
+  std::string_view route = "none";
+  if (match_.spec) route = match_.spec->path;
+  else if (match_.route == Route::static_file) route = "static";
+  else if (match_.route == Route::options) route = "options";
+  const double seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - started_).count();
+  service_.metrics.observe_request(route, method_, status, seconds);
 }
 
 void Session::log(unsigned status, std::size_t bytes) const {

@@ -89,6 +89,7 @@ class Session : public std::enable_shared_from_this<Session> {
   void dispatch_request();
   void send(Response res);
   void on_write(bool keep_alive, boost::beast::error_code ec, std::size_t bytes);
+  void observe(unsigned status) const;  // the request series of Metrics (metrics.hpp)
   void log(unsigned status, std::size_t bytes) const;
   void fail(boost::beast::error_code ec, const char* what);  // the one error sink: log, close
   void close();

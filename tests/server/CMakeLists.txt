@@ -18,6 +18,7 @@ arabesque_test(server_compiled_test scores/compiled_test.cpp LIBS server_service
 arabesque_test(server_store_test storage/store_test.cpp LIBS server_service LABELS server)
 arabesque_test(server_api_test http/api_test.cpp LIBS server_test_support server_service LABELS server)
 arabesque_test(server_hardening_test http/hardening_test.cpp LIBS server_test_support server_service LABELS "server;long")
+arabesque_test(server_tools_api_test http/tools_api_test.cpp LIBS server_test_support server_service LABELS server)
 arabesque_test(server_ws_test ws/session_test.cpp LIBS server_test_support server_service LABELS server)
 
 # The Node client (npm `ws`) and the OpenAPI check (@apidevtools/swagger-parser); needs

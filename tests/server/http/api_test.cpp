@@ -131,7 +131,7 @@ TEST_F(Api, EveryErrorIsProblemJson) {
   expect_problem(http(p, "GET", "/api/nothing"), 404);
   const auto m405 = http(p, "PATCH", "/api/scores");
   expect_problem(m405, 405);
-  EXPECT_EQ(m405.header("allow"), "GET, POST");
+  EXPECT_EQ(m405.header("allow"), "GET, HEAD, POST, OPTIONS");
   expect_problem(http(p, "POST", "/api/scores", sample_score(), "application/json"), 415);
   expect_problem(
       http(p, "POST", "/api/scores", std::string(4 * 1024 * 1024 + 1, 'x'), "text/plain"), 413);

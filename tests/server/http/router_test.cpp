@@ -40,17 +40,48 @@ TEST(Router, EveryRouteOfTheTable) {
 TEST(Router, WrongMethodsGive405WithAllow) {
   const Match m = match("PATCH", "/api/scores/x");
   EXPECT_EQ(m.route, Route::method_not_allowed);
-  EXPECT_EQ(m.allow, "GET, PUT, DELETE");
-  EXPECT_EQ(match("DELETE", "/api/scores").allow, "GET, POST");
+  EXPECT_EQ(m.allow, "GET, HEAD, PUT, DELETE, OPTIONS");
+  EXPECT_EQ(match("DELETE", "/api/scores").allow, "GET, HEAD, POST, OPTIONS");
   EXPECT_EQ(match("POST", "/livez").route, Route::method_not_allowed);
-  EXPECT_EQ(match("POST", "/index.html").allow, "GET, HEAD");
+  EXPECT_EQ(match("POST", "/index.html").allow, "GET, HEAD, OPTIONS");
 }
 
-TEST(Router, BadIdsAreNotFound) {
-  EXPECT_EQ(match("GET", "/api/scores/a%2Fb").route, Route::not_found);
-  EXPECT_EQ(match("GET", "/api/scores/.hidden").route, Route::not_found);
-  EXPECT_EQ(match("GET", "/api/scores/" + std::string(65, 'a')).route, Route::not_found);
+// RFC 9110 §9.3.2: HEAD wherever GET is, routed as the GET.
+TEST(Router, HeadIsAnsweredWhereverGetIs) {
+  for (const auto& r : routes()) {
+    if (r.method != "GET") continue;
+    std::string concrete(r.path);
+    if (const auto at = concrete.find("{id}"); at != std::string::npos) concrete.replace(at, 4, "x");
+    const Match m = match("HEAD", concrete);
+    EXPECT_EQ(m.route, r.route) << concrete;
+    EXPECT_EQ(m.spec, &r) << concrete;
+  }
+  EXPECT_EQ(match("HEAD", "/api/scores/x/export.glb?fps=12").route, Route::score_export_glb);
+}
+
+// OPTIONS on any path that exists: its methods, for CORS preflights and plain OPTIONS alike.
+TEST(Router, OptionsListsThePathsMethods) {
+  const Match m = match("OPTIONS", "/api/scores/x");
+  EXPECT_EQ(m.route, Route::options);
+  EXPECT_EQ(m.allow, "GET, HEAD, PUT, DELETE, OPTIONS");
+  EXPECT_EQ(match("OPTIONS", "/api/rooms").allow, "GET, HEAD, POST, OPTIONS");
+  EXPECT_EQ(match("OPTIONS", "/app.js").route, Route::options);
+  EXPECT_EQ(match("OPTIONS", "/api/nothing").route, Route::not_found);
+}
+
+TEST(Router, IdsBreakingThePatternAreBadRequests) {
+  for (const std::string& t : std::vector<std::string>{"/api/scores/.hidden", "/api/scores/" + std::string(65, 'a'),
+                              "/api/scores/a%20b/poses", "/api/rooms/r%21", "/ws/rooms/.x"}) {
+    const Match m = match("GET", t);
+    EXPECT_EQ(m.route, Route::bad_request) << t;
+    EXPECT_NE(m.error.find("id"), std::string::npos) << m.error;
+  }
+  EXPECT_EQ(match("DELETE", "/api/scores/.hidden").route, Route::bad_request);
   EXPECT_EQ(match("GET", "/api/scores/" + std::string(64, 'a')).route, Route::score_get);
+}
+
+TEST(Router, UnknownPathsAreNotFound) {
+  EXPECT_EQ(match("GET", "/api/scores/a%2Fb").route, Route::not_found);
   EXPECT_EQ(match("GET", "/api/scores/x/y").route, Route::not_found);
   EXPECT_EQ(match("GET", "/api/nothing").route, Route::not_found);
   EXPECT_EQ(match("GET", "/ws/rooms").route, Route::not_found);
@@ -69,14 +100,17 @@ TEST(Router, StaticFilesCannotEscapeTheViewerFolder) {
 }
 
 // A route takes the query keys its table row lists; a misspelt or unknown one is an error, not
-// silently ignored (`?fps=` on an export, `?revison=`).
+// silently ignored (`?units=` on a GLB, `?revison=`).
 TEST(Router, UnknownQueryKeysAreBadRequests) {
-  EXPECT_EQ(match("GET", "/api/scores/x/export.bvh?dancer=A&revision=2").route,
+  EXPECT_EQ(match("GET", "/api/scores/x/export.bvh?dancer=A&revision=2&fps=24&units=cm").route,
             Route::score_export_bvh);
-  const Match fps = match("GET", "/api/scores/x/export.glb?fps=24");
-  EXPECT_EQ(fps.route, Route::bad_request);
-  EXPECT_NE(fps.error.find("fps"), std::string::npos) << fps.error;
-  EXPECT_NE(fps.error.find("revision"), std::string::npos) << "says what it takes: " << fps.error;
+  EXPECT_EQ(match("GET", "/api/scores/x/export.glb?dancer=A&revision=2&fps=24").route,
+            Route::score_export_glb);
+  const Match units = match("GET", "/api/scores/x/export.glb?units=cm");  // glTF is in metres
+  EXPECT_EQ(units.route, Route::bad_request);
+  EXPECT_NE(units.error.find("units"), std::string::npos) << units.error;
+  EXPECT_NE(units.error.find("revision"), std::string::npos) << "says what it takes: " << units.error;
+  EXPECT_EQ(match("GET", "/api/scores/x/export.bvh?fsp=24").route, Route::bad_request);
   EXPECT_EQ(match("GET", "/api/scores/x?revison=2").route, Route::bad_request);
   EXPECT_EQ(match("GET", "/livez?x=1").route, Route::bad_request);
   EXPECT_EQ(match("GET", "/ws/rooms/r-1?role=viewer&token=t").route, Route::room_socket);

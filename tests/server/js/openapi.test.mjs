@@ -59,3 +59,38 @@ test('an undocumented path is a 404 problem', async () => {
   assert.equal(res.status, 404);
   assert.equal(res.headers.get('content-type'), 'application/problem+json');
 });
+
+// What API tools (client generators, linters such as Redocly's) need of the document.
+test('every operation has a unique operationId and declares its security', () => {
+  const doc = JSON.parse(readFileSync(DOC_PATH, 'utf8'));
+  const ids = new Set();
+  for (const [path, item] of Object.entries(doc.paths)) {
+    for (const method of ['get', 'put', 'post', 'delete']) {
+      const op = item[method];
+      if (!op) continue;
+      assert.match(op.operationId ?? '', /^[a-z][A-Za-z]+$/, `${method} ${path}`);
+      assert.ok(!ids.has(op.operationId), `operationId ${op.operationId} twice`);
+      ids.add(op.operationId);
+      assert.ok(Array.isArray(op.security), `${method} ${path} declares no security`);
+      if (method !== 'get') assert.ok(op.security.some((s) => s.token), `${method} ${path}`);
+      assert.ok(op.responses['400'], `${method} ${path}: a bad query is 400`);
+    }
+  }
+  const problem = doc.components.schemas.Problem.properties.type;
+  assert.ok(problem.enum.includes('urn:arabesque:problem:invalid-token'));
+});
+
+test('HEAD is answered wherever GET is documented, with the same status and no body', async () => {
+  const doc = JSON.parse(readFileSync(DOC_PATH, 'utf8'));
+  const { score, room } = await createRoom(server.base);
+  for (const [path, item] of Object.entries(doc.paths)) {
+    if (!item.get) continue;
+    const url = path.replace('{id}', path.includes('/rooms/') ? room.id : score.id);
+    const get = await fetch(`${server.base}${url}`);
+    await get.arrayBuffer();
+    const head = await fetch(`${server.base}${url}`, { method: 'HEAD' });
+    assert.equal(head.status, get.status, `HEAD ${url}`);
+    assert.equal(head.headers.get('content-type'), get.headers.get('content-type'), `HEAD ${url}`);
+    assert.equal((await head.arrayBuffer()).byteLength, 0);
+  }
+});
