@@ -89,6 +89,31 @@ void shift_nodes(tinygltf::Node& n, int shift) {
   for (int& c : n.children) c += shift;
 }
 
+// The VRMC_vrm 1.0 extension (gltf_export.hpp): the humanoid bone map and the meta.
+void add_vrm(tinygltf::Model& model, const tinygltf::Value::Object& humanoid, const VrmMeta& v) {
+  tinygltf::Value::Object meta;
+  meta["name"] = tinygltf::Value(v.name);
+  tinygltf::Value::Array authors;
+  authors.push_back(tinygltf::Value(v.author));
+  meta["authors"] = tinygltf::Value(authors);
+  meta["licenseUrl"] = tinygltf::Value(v.license_url);
+  meta["avatarPermission"] = tinygltf::Value(v.avatar_permission);
+  meta["commercialUsage"] = tinygltf::Value(v.commercial_usage);
+  meta["creditNotation"] = tinygltf::Value(v.credit_notation);
+  meta["allowRedistribution"] = tinygltf::Value(v.allow_redistribution);
+  meta["modification"] = tinygltf::Value(v.modification);
+  meta["allowExcessivelyViolentUsage"] = tinygltf::Value(false);
+  meta["allowExcessivelySexualUsage"] = tinygltf::Value(false);
+  meta["allowPoliticalOrReligiousUsage"] = tinygltf::Value(false);
+  meta["allowAntisocialOrHateUsage"] = tinygltf::Value(false);
+  tinygltf::Value::Object vrm;
+  vrm["specVersion"] = tinygltf::Value(std::string("1.0"));
+  vrm["meta"] = tinygltf::Value(meta);
+  vrm["humanoid"] = tinygltf::Value(humanoid);
+  model.extensions["VRMC_vrm"] = tinygltf::Value(vrm);
+  model.extensionsUsed.push_back("VRMC_vrm");
+}
+
 }  // namespace
 
 std::vector<double> sample_times(const motion::Motion& m, double fps) {
@@ -163,6 +188,7 @@ tinygltf::Model build_animated_model(const motion::Motion& m, const GltfExportOp
     }
     humanoid["humanBones"] = tinygltf::Value(bones);
     extras["humanoid"] = tinygltf::Value(humanoid);
+    if (dancers.size() == 1) add_vrm(model, humanoid, o.vrm);
   }
 
   // One input accessor: the frame grid.

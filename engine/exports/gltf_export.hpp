@@ -49,10 +49,16 @@
 // - scenes[0].extras.dancers = [{id, name, animation, root, hips, mesh}] (node and animation
 //   indices, `animation` the dancer's own one); scenes[0].extras.humanoid (the VRM bone map,
 //   avatar.hpp) names slot 0's nodes.
+// - With exactly one exported dancer the file is also a VRM 1.0 model: the root extension
+//   VRMC_vrm (listed in extensionsUsed) holds specVersion "1.0", humanoid.humanBones (every
+//   joint by its VRM name -> its node; the skeleton's names are VRM 1.0 bone names) and meta
+//   (GltfExportOptions::vrm: name, authors, licenseUrl and the usage permissions). A file with
+//   several dancers has no VRMC_vrm: a VRM describes one avatar.
 #pragma once
 
 #include <cstddef>
 #include <cstdint>
+#include <string>
 #include <vector>
 
 #include <tiny_gltf.h>
@@ -71,11 +77,26 @@ constexpr int joint_node(std::size_t slot, skeleton::JointId j) {
 }
 constexpr int mesh_node(std::size_t slot) { return root_node(slot) + 1 + avatar::kMeshNode; }
 
+// VRMC_vrm 1.0 meta (https://github.com/vrm-c/vrm-specification, VRMC_vrm-1.0/meta.md): who
+// made the avatar and what its licence allows. The defaults are the VRM Public License 1.0 with
+// the project's own generated dancer free to use, change and share with credit.
+struct VrmMeta {
+  std::string name = "Arabesque dancer";
+  std::string author = "Arabesque";
+  std::string license_url = "https://vrm.dev/licenses/1.0/";
+  std::string avatar_permission = "everyone";  // onlyAuthor | onlySeparatelyLicensedPerson | everyone
+  std::string commercial_usage = "corporation";  // personalNonProfit | personalProfit | corporation
+  std::string credit_notation = "required";      // required | unnecessary
+  bool allow_redistribution = true;
+  std::string modification = "allowModificationRedistribution";  // prohibited | allowModification
+};
+
 struct GltfExportOptions {
   double fps = 30.0;                 // frames per second of score time; finite and > 0
   motion::EffortOverride effort;     // playback override passed to Motion::sample
   std::vector<std::size_t> dancers;  // dancer indices (< dancer_count()) to export; empty: all
   avatar::AvatarOptions avatar;
+  VrmMeta vrm;  // written when exactly one dancer is exported
 };
 
 // The times (seconds) at which every dancer is sampled: the frame grid, as described above.

@@ -13,13 +13,14 @@ import { tmpdir } from 'node:os';
 import path from 'node:path';
 import { fileURLToPath } from 'node:url';
 
-let THREE, GLTFLoader, BVHLoader;
+let THREE, GLTFLoader, BVHLoader, VRMLoaderPlugin;
 try {
   THREE = await import('three');
   ({ GLTFLoader } = await import('three/examples/jsm/loaders/GLTFLoader.js'));
   ({ BVHLoader } = await import('three/examples/jsm/loaders/BVHLoader.js'));
+  ({ VRMLoaderPlugin } = await import('@pixiv/three-vrm'));
 } catch {
-  console.error('exports.test: three is missing; run npm ci in tests/node (scripts/setup.sh)');
+  console.error('exports.test: three or @pixiv/three-vrm is missing; run npm ci in tests/node');
   process.exit(process.env.CI ? 1 : 77);
 }
 
@@ -36,16 +37,22 @@ const work = mkdtempSync(path.join(tmpdir(), 'arabesque-exports-'));
 process.on('exit', () => rmSync(work, { recursive: true, force: true }));
 
 function exportFile(name, ...args) {
+  return exportScore(score, name, ...args);
+}
+
+function exportScore(file, name, ...args) {
   const out = path.join(work, name);
-  execFileSync(bin, ['export', score, '-o', out, '--fps', String(FPS), ...args], {
+  execFileSync(bin, ['export', file, '-o', out, '--fps', String(FPS), ...args], {
     stdio: ['ignore', 'ignore', 'pipe'],
   });
   return readFileSync(out);
 }
 
-function parseGlb(bytes) {
+function parseGlb(bytes, vrm = false) {
   const buf = bytes.buffer.slice(bytes.byteOffset, bytes.byteOffset + bytes.byteLength);
-  return new Promise((resolve, reject) => new GLTFLoader().parse(buf, '', resolve, reject));
+  const loader = new GLTFLoader();
+  if (vrm) loader.register((parser) => new VRMLoaderPlugin(parser));
+  return new Promise((resolve, reject) => loader.parse(buf, '', resolve, reject));
 }
 
 const glb = await parseGlb(exportFile('duet.glb'));
@@ -225,4 +232,31 @@ test('BVH and GLB put every joint at the same world position at the same time', 
     }
   });
   console.log(`worst joint distance BVH vs GLB: ${(worst * 1000).toFixed(4)} mm`);
+});
+
+// @pixiv/three-vrm, the loader VRM tools on the web use: a one-dancer export is a VRM 1.0 model
+// with the whole humanoid and a licence; a duet is not (a VRM is one avatar).
+test('a one-dancer export loads as a VRM 1.0 with its humanoid and licence', async () => {
+  const solo = await parseGlb(exportFile('A.glb', '--dancer', dancerIds[0]), true);
+  const vrm = solo.userData.vrm;
+  assert.ok(vrm, 'three-vrm did not recognise the file');
+  assert.equal(vrm.meta.metaVersion, '1');
+  assert.ok(vrm.meta.licenseUrl.startsWith('https://vrm.dev/licenses/1.0'));
+  assert.ok(vrm.meta.authors.length > 0);
+  const bones = solo.parser.json.extensions.VRMC_vrm.humanoid.humanBones;
+  assert.equal(Object.keys(bones).length, 51);
+  for (const name of Object.keys(bones)) {
+    const node = vrm.humanoid.getRawBoneNode(name);
+    assert.ok(node, `three-vrm has no ${name}`);
+    assert.equal(node.name, name);
+  }
+  const hips = vrm.humanoid.getRawBoneNode('hips');
+  const seek = play(new THREE.AnimationMixer(solo.scene), solo.animations[0]);
+  seek(0);
+  solo.scene.updateMatrixWorld(true);
+  const y0 = hips.getWorldPosition(new THREE.Vector3()).y;
+  assert.ok(y0 > 0.8 && y0 < 1.1, `hips at ${y0} m`);
+
+  const duet = await parseGlb(exportFile('duet-vrm.glb'), true);
+  assert.equal(duet.userData.vrm ?? null, null);
 });

@@ -166,6 +166,32 @@ TEST_F(GltfExportTest, ASoloKeepsTheVrmNames) {
               skeleton::name(static_cast<JointId>(j)));
 }
 
+// One exported dancer: a VRM 1.0 model (VRMC_vrm with every bone and a licence); several: not.
+TEST_F(GltfExportTest, AOneDancerExportCarriesVrmcVrm) {
+  const auto& s = duet();
+  GltfExportOptions o;
+  o.dancers = {1};
+  const tinygltf::Model m = round_trip(export_glb(s.motion, o));
+  ASSERT_EQ(m.extensionsUsed, std::vector<std::string>{"VRMC_vrm"});
+  ASSERT_TRUE(m.extensions.count("VRMC_vrm"));
+  const tinygltf::Value& vrm = m.extensions.at("VRMC_vrm");
+  EXPECT_EQ(vrm.Get("specVersion").Get<std::string>(), "1.0");
+  const tinygltf::Value& meta = vrm.Get("meta");
+  EXPECT_FALSE(meta.Get("name").Get<std::string>().empty());
+  EXPECT_GE(meta.Get("authors").ArrayLen(), 1u);
+  EXPECT_EQ(meta.Get("licenseUrl").Get<std::string>(), "https://vrm.dev/licenses/1.0/");
+  const tinygltf::Value& bones = vrm.Get("humanoid").Get("humanBones");
+  ASSERT_EQ(bones.Keys().size(), kJointCount);
+  for (std::size_t j = 0; j < kJointCount; ++j) {
+    const auto id = static_cast<JointId>(j);
+    EXPECT_EQ(bones.Get(std::string(skeleton::name(id))).Get("node").GetNumberAsInt(),
+              joint_node(0, id));
+  }
+  const tinygltf::Model both = round_trip(export_glb(s.motion));
+  EXPECT_TRUE(both.extensionsUsed.empty());
+  EXPECT_FALSE(both.extensions.count("VRMC_vrm"));
+}
+
 TEST_F(GltfExportTest, ChannelsTargetTheRightNodes) {
   const auto& s = duet();
   const tinygltf::Model m = round_trip(export_glb(s.motion));
