@@ -10,6 +10,13 @@
 #ifndef ARABESQUE_BUILD_TYPE
 #define ARABESQUE_BUILD_TYPE "unknown"
 #endif
+#if defined(__clang__)
+#define ARABESQUE_COMPILER "clang " __clang_version__
+#elif defined(__GNUC__)
+#define ARABESQUE_COMPILER "gcc " __VERSION__
+#else
+#define ARABESQUE_COMPILER "unknown"
+#endif
 
 namespace server {
 
@@ -154,7 +161,7 @@ std::string Metrics::render(std::string_view extra) const {
       "# HELP arabesque_build_info The running build: version, build type and compiler.\n"
       "# TYPE arabesque_build_info gauge\n"
       "arabesque_build_info{version=\"" ARABESQUE_VERSION "\",build_type=\"" ARABESQUE_BUILD_TYPE
-      "\",compiler=\"" + label_value(__VERSION__) + "\"} 1\n";
+      "\",compiler=\"" + label_value(ARABESQUE_COMPILER) + "\"} 1\n";
   out += render_process_metrics();
   out += extra;
   return out;

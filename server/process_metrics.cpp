@@ -15,7 +15,7 @@ namespace {
 
 void gauge(std::string& out, const char* name, const char* type, const char* help, double v) {
   char line[256];
-  std::snprintf(line, sizeof line, "# HELP %s %s\n# TYPE %s %s\n%s %.17g\n", name, help, name,
+  std::snprintf(line, sizeof line, "# HELP %s %s\n# TYPE %s %s\n%s %.15g\n", name, help, name,
                 type, name, v);
   out += line;
 }

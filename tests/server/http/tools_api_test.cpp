@@ -8,6 +8,8 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdlib>
+#include <fstream>
 #include <map>
 #include <regex>
 #include <set>
@@ -330,6 +332,27 @@ TEST_F(ToolsApi, MetricsByRouteAndStatusProcessBuildAndStore) {
   ASSERT_TRUE(db);
   EXPECT_GT(db->value, 0.0);
   EXPECT_TRUE(find("arabesque_store_bytes", {{"file", "wal"}}));
+}
+
+// Prometheus's own checker, where it is installed (Debian: apt install prometheus).
+TEST_F(ToolsApi, PromtoolFindsNothingToSay) {
+  if (std::system("command -v promtool >/dev/null 2>&1") != 0)
+    GTEST_SKIP() << "promtool is not installed";
+  start();
+  http(server->port(), "GET", "/api/scores/.bad");
+  http(server->port(), "HEAD", "/livez");
+  const auto res = http(server->port(), "GET", "/metrics");
+  const std::string file = data.path() + "/metrics.txt";
+  {
+    std::ofstream out(file);
+    out << res.body;
+  }
+  const std::string report = data.path() + "/promtool.txt";
+  const int rc = std::system(("promtool check metrics < '" + file + "' > '" + report + "' 2>&1").c_str());
+  std::ifstream in(report);
+  const std::string said((std::istreambuf_iterator<char>(in)), {});
+  EXPECT_EQ(rc, 0) << said;
+  EXPECT_EQ(said, "") << "promtool's lint findings";
 }
 
 }  // namespace
