@@ -1,5 +1,5 @@
-// The animated dancers as glTF 2.0 binary (GLB): the generated avatar (avatar.hpp) plus one
-// animation per dancer, for `arabesque export --format glb` and `GET /api/scores/{id}/export.glb`.
+// The animated dancers as glTF 2.0 binary (GLB): one generated avatar (avatar.hpp) per dancer and
+// their animations, for `arabesque export --format glb` and `GET /api/scores/{id}/export.glb`.
 //
 // Axes and units are glTF's own, which are the project's (engine/skeleton/README.md): +Y up, metres, the
 // dancer faces +Z; no axis conversion is applied.
@@ -10,9 +10,9 @@
 //   [k * kNodesPerDancer, (k + 1) * kNodesPerDancer):
 //   - root_node(k), named "dancer <id>", no transform, a scene root: the dancer's own node,
 //     whose only child is the hips (so the joints of different dancers never share a parent);
-//   - joint JointId(i) is node joint_node(k, i), child of its skeleton parent (the hips: of the root
-//     node), translation = the skeleton's rest offset. Names: with one exported dancer
-//     the VRM name ("hips"); with several, "<dancer id>_<VRM name>" ("B_hips"), so that every
+//   - joint JointId(i) is node joint_node(k, i), child of its skeleton parent (the hips, of the
+//     root node), translation = the skeleton's rest offset. Names: with one exported dancer the
+//     VRM name ("hips"); with several, "<dancer id>_<VRM name>" ("B_hips"), so that every
 //     node name in the file is unique (dancer ids are [A-Za-z][A-Za-z0-9_-]*, VRM names have no
 //     '_', so the name splits at its last '_');
 //   - mesh_node(k), the skinned mesh node "dancer <id> mesh", a scene root with no transform
@@ -45,7 +45,8 @@
 //   {"fps", "frame_start": 0, "frame_end": last_frame, "duration" (seconds),
 //    "markers": [{"name": "<id> bar B count C", "dancer", "bar", "count", "time" (the key
 //    pose's exact time, seconds), "frame" (time * fps, not rounded)}]} with one marker per key
-//   pose of each dancer the animation (or, on the scene, the file) holds, in time order.
+//   pose of each dancer the animation (or, on the scene, the file) holds, in time order; an
+//   animation's extras also list its "dancers" (ids).
 // - scenes[0].extras.dancers = [{id, name, animation, root, hips, mesh}] (node and animation
 //   indices, `animation` the dancer's own one); scenes[0].extras.humanoid (the VRM bone map,
 //   avatar.hpp) names slot 0's nodes.
