@@ -15,7 +15,7 @@ TSAN_BUILD  ?= build-tsan
 FUZZ_SECONDS ?= 600
 CMAKE_GEN   := -G Ninja
 
-.PHONY: all setup build asan tsan poses test test-plain test-asan test-tsan fuzz fuzz-smoke bench load run clean
+.PHONY: all setup build asan tsan poses test test-plain test-asan test-tsan test-blender fuzz fuzz-smoke bench load run clean
 
 all: build
 
@@ -65,6 +65,18 @@ fuzz: fuzz-build
 
 test-plain: build
 	ctest --test-dir $(BUILD) --output-on-failure -j $(JOBS)
+
+# A duet's GLB and BVHs imported by Debian's Blender, headless (tests/blender/import_exports.py).
+# Optional, not part of `make test`: needs `apt-get install blender python3-numpy`.
+BLENDER_WORK = $(BUILD)/artifacts/blender
+test-blender: build
+	@command -v blender >/dev/null || { echo "test-blender: Blender is not installed (apt-get install blender python3-numpy)"; exit 1; }
+	mkdir -p $(BLENDER_WORK)
+	$(BUILD)/server/arabesque export tests/engine/exports/data/duet.bmn -o $(BLENDER_WORK)/duet.glb --fps 24
+	$(BUILD)/server/arabesque export tests/engine/exports/data/duet.bmn -o $(BLENDER_WORK)/A.bvh --fps 24 --dancer A
+	$(BUILD)/server/arabesque export tests/engine/exports/data/duet.bmn -o $(BLENDER_WORK)/D.bvh --fps 24 --dancer D
+	blender -b --factory-startup --python-exit-code 1 --python tests/blender/import_exports.py -- \
+	  $(BLENDER_WORK)/duet.glb 24 A=$(BLENDER_WORK)/A.bvh D=$(BLENDER_WORK)/D.bvh
 
 test-asan: asan
 	ARABESQUE_SANITIZED=1 ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 \

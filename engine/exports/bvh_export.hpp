@@ -24,8 +24,9 @@
 //   the world position.
 // - MOTION: frame i at time i / fps for i = 0 .. last_frame(duration, fps), the frame grid of
 //   frame_grid.hpp that the glTF export shares (the last frame may lie just past the duration,
-//   where the motion holds its last pose); "Frame Time:" is 1 / fps. Frame 0 is time 0: in
-//   Blender, import with Start Frame 0 so that frame numbers match the GLB's.
+//   where the motion holds its last pose); "Frame Time:" is 1 / fps. Frame 0 is time 0, as in
+//   the GLB (three.js reads it so). Blender's importer cannot start before frame 1: there the
+//   BVH's frame i is Blender frame i + 1 until its keys are moved a frame earlier.
 //   Angles are unwrapped from frame to frame (each triple is the equivalent one closest to the
 //   previous frame's) so that Euler curves do not jump by 360° or flip through the gimbal
 //   alternative; a full turn therefore shows as Yrotation growing past 360.
