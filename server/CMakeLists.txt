@@ -31,12 +31,28 @@ file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/openapi_json.cpp.in
 configure_file(${CMAKE_CURRENT_BINARY_DIR}/openapi_json.cpp.in
                ${CMAKE_CURRENT_BINARY_DIR}/openapi_json.cpp COPYONLY)
 
+# The room protocol's JavaScript decoder, embedded as bytes and served to the page at
+# /proto/arabesque-proto.mjs: the page runs the decoder of the proto/ this program was built from.
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS
+             ${PROJECT_SOURCE_DIR}/proto/js/arabesque-proto.mjs)
+file(READ ${PROJECT_SOURCE_DIR}/proto/js/arabesque-proto.mjs ARABESQUE_PROTO_JS_HEX HEX)
+string(REGEX REPLACE "([0-9a-f][0-9a-f])" "0x\\1," ARABESQUE_PROTO_JS_BYTES
+       "${ARABESQUE_PROTO_JS_HEX}")
+file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/proto_js.cpp.in
+     "// Generated from proto/js/arabesque-proto.mjs by server/CMakeLists.txt.\n"
+     "#include <string_view>\nnamespace server::http {\nnamespace {\n"
+     "constexpr char kBytes[] = {${ARABESQUE_PROTO_JS_BYTES}};\n}\n"
+     "extern const std::string_view kProtoJs;\n"
+     "const std::string_view kProtoJs(kBytes, sizeof kBytes);\n}\n")
+configure_file(${CMAKE_CURRENT_BINARY_DIR}/proto_js.cpp.in
+               ${CMAKE_CURRENT_BINARY_DIR}/proto_js.cpp COPYONLY)
+
 # server_service: the rehearsal service (Beast HTTP + WebSocket, SQLite, rooms).
 add_library(server_service STATIC
   config.cpp io_pool.cpp metrics.cpp service.cpp server.cpp
-  storage/store.cpp scores/compiled.cpp rooms/room.cpp rooms/registry.cpp
+  storage/store.cpp scores/compiled.cpp scores/notation.cpp rooms/room.cpp rooms/registry.cpp
   http/api.cpp http/listener.cpp http/session.cpp http/sha256.cpp ws/session.cpp
-  ${CMAKE_CURRENT_BINARY_DIR}/openapi_json.cpp)
+  ${CMAKE_CURRENT_BINARY_DIR}/openapi_json.cpp ${CMAKE_CURRENT_BINARY_DIR}/proto_js.cpp)
 target_include_directories(server_service PUBLIC ${PROJECT_SOURCE_DIR})
 target_compile_definitions(server_service PRIVATE ARABESQUE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 target_link_libraries(server_service

@@ -20,6 +20,7 @@
 namespace server::http {
 
 extern const std::string_view kOpenApiJson;  // openapi.json, embedded at build time
+extern const std::string_view kProtoJs;      // proto/js/arabesque-proto.mjs, embedded likewise
 
 namespace {
 
@@ -197,8 +198,13 @@ Response static_file(const Service& s, const Request& req, const Match& m) {
   const bool inside = !ec && !rel.empty() && *rel.begin() != ".." && rel.is_relative();
   std::string body;
   std::string type(mime_type(m.file));
-  bool found = inside && fs::is_regular_file(file, ec) && fs::file_size(file, ec) <= kMaxStaticFile;
-  if (found) {
+  // the room protocol's decoder is the one built into this program, never a copy on disk
+  const bool proto_js = m.file == "proto/arabesque-proto.mjs";
+  bool found = proto_js || (inside && fs::is_regular_file(file, ec) &&
+                            fs::file_size(file, ec) <= kMaxStaticFile);
+  if (proto_js) {
+    body = std::string(kProtoJs);
+  } else if (found) {
     std::ifstream in(file, std::ios::binary);
     body.assign(std::istreambuf_iterator<char>(in), {});
     found = static_cast<bool>(in) || in.eof();
@@ -536,6 +542,12 @@ Response handle(Service& s, const Request& req, const Match& m) {
         const auto rc = compiled_revision(s, m, req, bad);
         if (bad) return *bad;
         return make(200, req, rc.compiled->poses_json(), "application/json");
+      }
+      case Route::score_notation: {
+        std::optional<Response> bad;
+        const auto rc = compiled_revision(s, m, req, bad);
+        if (bad) return *bad;
+        return make(200, req, rc.compiled->notation_json(rc.revision.text), "application/json");
       }
       case Route::score_export_glb:
       case Route::score_export_bvh: {

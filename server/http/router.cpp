@@ -231,6 +231,7 @@ const std::vector<RouteSpec>& routes() {
       {"PUT", "/api/scores/{id}", Route::score_put, true},
       {"DELETE", "/api/scores/{id}", Route::score_delete},
       {"GET", "/api/scores/{id}/poses", Route::score_poses, false, "revision"},
+      {"GET", "/api/scores/{id}/notation", Route::score_notation, false, "revision"},
       {"GET", "/api/scores/{id}/export.glb", Route::score_export_glb, false, "revision"},
       {"GET", "/api/scores/{id}/export.bvh", Route::score_export_bvh, false, "revision,dancer"},
       {"GET", "/api/rooms", Route::rooms_list},

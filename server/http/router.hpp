@@ -35,6 +35,7 @@ enum class Route {
   score_put,
   score_delete,
   score_poses,
+  score_notation,  // GET /api/scores/{id}/notation: the key poses' notation
   score_export_glb,
   score_export_bvh,
   avatar,  // GET /api/avatar.glb: the default dancer the viewer draws

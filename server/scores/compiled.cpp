@@ -10,6 +10,7 @@
 #include "engine/pipeline/pipeline.hpp"
 #include "engine/score/parser.hpp"
 #include "engine/skeleton/skeleton.hpp"
+#include "server/scores/notation.hpp"
 
 namespace server::scores {
 
@@ -112,6 +113,10 @@ std::string Compiled::summary_json() const {
 std::string Compiled::poses_json() const {
   const auto frames = exports::key_frames(score, motion.timing(), keys);
   return exports::pose_json(motion.skeleton(), frames, score.file);
+}
+
+std::string Compiled::notation_json(std::string_view text) const {
+  return scores::notation_json(score, text, motion.skeleton(), keys, motion.timing());
 }
 
 }  // namespace server::scores

@@ -40,6 +40,9 @@ struct Compiled {
   std::string summary_json() const;
   // The key poses as pose JSON (arabesque.pose/1), like `arabesque pose FILE`.
   std::string poses_json() const;
+  // The key poses' notation (arabesque.notation/1, server/scores/notation.hpp); `text` is the
+  // source this revision was compiled from (for its lines).
+  std::string notation_json(std::string_view text) const;
 };
 
 struct CompileResult {

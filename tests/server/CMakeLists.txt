@@ -15,8 +15,10 @@ arabesque_test(server_clock_test rooms/clock_test.cpp LIBS server_room_clock LAB
 arabesque_test(server_config_test config_test.cpp LIBS server_service LABELS server)
 arabesque_test(server_io_pool_test io_pool_test.cpp LIBS server_service LABELS server)
 arabesque_test(server_compiled_test scores/compiled_test.cpp LIBS server_service LABELS server)
+arabesque_test(server_notation_test scores/notation_test.cpp LIBS server_service nlohmann_json::nlohmann_json LABELS server)
 arabesque_test(server_store_test storage/store_test.cpp LIBS server_service LABELS server)
 arabesque_test(server_api_test http/api_test.cpp LIBS server_test_support server_service LABELS server)
+target_compile_definitions(server_api_test PRIVATE ARABESQUE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 arabesque_test(server_hardening_test http/hardening_test.cpp LIBS server_test_support server_service LABELS "server;long")
 arabesque_test(server_ws_test ws/session_test.cpp LIBS server_test_support server_service LABELS server)
 

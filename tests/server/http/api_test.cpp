@@ -6,6 +6,7 @@
 
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 
 #include <nlohmann/json.hpp>
 
@@ -124,6 +125,46 @@ TEST_F(Api, RevisionsStayReadableAndDeleteRemovesAll) {
   EXPECT_EQ(http(server->port(), "DELETE", "/api/scores/" + id).status, 204u);
   expect_problem(http(server->port(), "GET", "/api/scores/" + id + "?revision=1"), 404);
   expect_problem(http(server->port(), "DELETE", "/api/scores/" + id), 404);
+}
+
+// GET /api/scores/{id}/notation: each revision's key poses with that revision's own lines.
+TEST_F(Api, TheNotationOfARevisionsKeyPoses) {
+  const std::string id = json::parse(post_score(sample_score()).body).at("id");
+  std::string v2 = sample_score();
+  v2.replace(v2.find("  head turn left 0.3"), 20, "  head tilt right 0.3");
+  ASSERT_EQ(http(server->port(), "PUT", "/api/scores/" + id, v2, "text/plain").status, 200u);
+  const auto get = [&](int rev) {
+    const auto r = http(server->port(), "GET",
+                        "/api/scores/" + id + "/notation?revision=" + std::to_string(rev));
+    EXPECT_EQ(r.status, 200u) << r.body;
+    EXPECT_EQ(r.header("content-type"), "application/json");
+    return json::parse(r.body);
+  };
+  const json n1 = get(1), n2 = get(2);
+  EXPECT_EQ(n1.at("format"), "arabesque.notation/1");
+  ASSERT_EQ(n1.at("dancers").size(), 2u);
+  EXPECT_EQ(n1["dancers"][0]["id"], "A");
+  const auto& a1 = n1["dancers"][0]["keys"][1];  // frame A at 3
+  EXPECT_EQ(a1["lines"][1]["text"], "head turn left 0.3");
+  EXPECT_EQ(a1["words"], "fifth en avant, feet in fifth, right foot front, head turned left");
+  EXPECT_EQ(n2["dancers"][0]["keys"][1]["lines"][1]["text"], "head tilt right 0.3");
+  EXPECT_EQ(n2["dancers"][0]["keys"][1]["words"],
+            "fifth en avant, feet in fifth, right foot front, head inclined right");
+  expect_problem(http(server->port(), "GET", "/api/scores/" + id + "/notation?revision=9"), 404);
+  expect_problem(http(server->port(), "GET", "/api/scores/nope/notation"), 404);
+  expect_problem(http(server->port(), "GET", "/api/scores/" + id + "/notation?fps=3"), 400);
+}
+
+// The page's room-protocol decoder is the one this program was built with (proto/js).
+TEST_F(Api, TheProtocolDecoderIsServedAsBuilt) {
+  const auto r = http(server->port(), "GET", "/proto/arabesque-proto.mjs");
+  ASSERT_EQ(r.status, 200u);
+  EXPECT_EQ(r.header("content-type"), "text/javascript; charset=utf-8");
+  std::ifstream in(std::string(ARABESQUE_SOURCE_DIR) + "/proto/js/arabesque-proto.mjs", std::ios::binary);
+  const std::string disk((std::istreambuf_iterator<char>(in)), {});
+  ASSERT_FALSE(disk.empty());
+  EXPECT_EQ(r.body, disk);
+  expect_problem(http(server->port(), "GET", "/proto/other.mjs"), 404);
 }
 
 TEST_F(Api, EveryErrorIsProblemJson) {
