@@ -132,7 +132,8 @@ std::string feet_words(const PoseSpec& s) {
     const char* side = e == Extremity::right_foot ? "right" : "left";
     if (!w.empty()) w += ", ";
     if (x.from_named_feet || (x.support && x.point.height < 1.5))
-      w += std::string("standing on the ") + side + " foot" + contact_words(x.foot_contact);
+      w += std::string("standing on the ") + side + " foot" +
+           (s.releve ? std::string() : contact_words(x.foot_contact));  // a relevé says it
     else
       w += std::string(side) + " foot " + place_words(x.point, true);
   }
@@ -259,9 +260,12 @@ std::string pose_words(const PoseSpec& s, engine::score::Style style) {
   centre_words(parts, "body", s.body);
   centre_words(parts, "pelvis", s.pelvis);
   if (auto f = facing_words(s.facing); !f.empty()) parts.push_back(f);
-  if (s.turns)
-    parts.push_back(std::to_string(s.turns) + (s.turns == 1 ? " turn " : " turns ") + "to the " +
-                    side_name(s.turn_dir));
+  if (s.turns) {
+    constexpr const char* kTurns[] = {"", "a single", "a double", "a triple", "a quadruple"};
+    const std::string how = s.turns < 5 ? std::string(kTurns[s.turns]) + " turn"
+                                        : std::to_string(s.turns) + " turns";
+    parts.push_back(how + " to the " + side_name(s.turn_dir));
+  }
   std::string out;
   for (const auto& p : parts) {
     if (p.empty()) continue;

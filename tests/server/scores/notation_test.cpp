@@ -161,6 +161,23 @@ frame at 1
   EXPECT_EQ(keys[0]["signs"]["left-hand"]["contact"], "on-hip");
 }
 
+TEST(Notation, TurnsInWords) {
+  const std::string text = R"(bmn 1
+bar 1
+frame at 1
+  feet fourth right
+frame at 3
+  turn 2 right
+  right-foot 2.4 0.1 front
+  left-foot 1 0 level support demi-pointe
+  releve demi
+)";
+  const json keys = notation_of(text)["dancers"][0]["keys"];
+  EXPECT_EQ(keys[1]["words"],
+            "fifth en bas, right foot at the knee, in front, standing on the left foot, relevé on "
+            "demi-pointe, a double turn to the right");
+}
+
 TEST(Notation, EveryDancerOfADuetHasItsOwnKeys) {
   const std::string duet = R"(bmn 1
 dancer A "Anna"
