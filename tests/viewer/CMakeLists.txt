@@ -27,3 +27,23 @@ if(NODE_EXECUTABLE)
     ENVIRONMENT "ARABESQUE_BIN=$<TARGET_FILE:arabesque>;ARABESQUE_POSES=1;ARABESQUE_POSE_ARTIFACTS=${CMAKE_BINARY_DIR}/artifacts/poses"
     LABELS "viewer;node;long;avatar" TIMEOUT 240 RUN_SERIAL TRUE)
 endif()
+
+# The page's modules that need no browser (web-viewer/js: timeline, playback, notation and the
+# stave's layout, the signals, the throttle, the loop range, the labels), with Node's runner.
+if(NODE_EXECUTABLE)
+  add_test(NAME viewer_unit COMMAND ${NODE_EXECUTABLE} --test ${CMAKE_CURRENT_SOURCE_DIR}/unit/)
+  set_tests_properties(viewer_unit PROPERTIES WORKING_DIRECTORY ${PROJECT_SOURCE_DIR} LABELS "js")
+endif()
+
+# The rehearsal page as a dancer uses it (tests/viewer/rehearsal.test.mjs): no layout move while
+# playing, the dancer's size on the stage, close-ups and pinch, duet labels and views, no draw
+# while paused, the count-in's tempo under a 4x CPU throttle, the Benesh stave of every bundled
+# score, the controls' words, the manifest. Pictures: build/artifacts/rehearsal/*.png.
+if(NODE_EXECUTABLE)
+  add_test(NAME viewer_rehearsal
+           COMMAND ${NODE_EXECUTABLE} --test ${CMAKE_CURRENT_SOURCE_DIR}/rehearsal.test.mjs
+           WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+  set_tests_properties(viewer_rehearsal PROPERTIES
+    ENVIRONMENT "ARABESQUE_BIN=$<TARGET_FILE:arabesque>;ARABESQUE_REHEARSAL_ARTIFACTS=${CMAKE_BINARY_DIR}/artifacts/rehearsal"
+    LABELS "viewer;node;long" TIMEOUT 480 RUN_SERIAL TRUE)
+endif()

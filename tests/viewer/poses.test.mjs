@@ -289,7 +289,7 @@ for (const score of scores) {
       for (const el of document.querySelectorAll('.stage-tools, #name-labels, .stage-msg'))
         el.style.setProperty('display', 'none', 'important');
     });
-    const keyTimes = await page.evaluate(() => window.__arabesque.room.keyTimes);
+    const keyTimes = await page.evaluate(() => window.__arabesque.room.state.keyTimes);
     assert.ok(keyTimes.length > 0, `${score} has key poses`);
     const canvas = await page.$('#canvas-host canvas');
     const log = [];
@@ -305,9 +305,7 @@ for (const score of scores) {
         // the preset camera at once, on the group's centre at once (not eased)
         await page.evaluate((v) => {
           const st = window.__arabesque.room.studio;
-          st.focus.copy(st.focusGoal);
-          st.focusSpread = st.spreadGoal;
-          st.focusDepth = st.depthGoal;
+          st.settle();
           st.setPreset(v, false);
         }, view);
         const n = await page.evaluate(() => window.__arabesque.renders);

@@ -224,15 +224,15 @@ test('two pages in one room: the viewer shows the conductor\'s frame after pause
   await c.page.click('#play');
   await v.page.waitForFunction(() => window.__arabesque.sample.playing && window.__arabesque.sample.scoreTime > 0.3);
   await c.page.keyboard.press('Space');
-  await v.page.waitForFunction(() => window.__arabesque.room.state.playing === false);
+  await v.page.waitForFunction(() => window.__arabesque.room.state.room.playing === false);
   // seek by tapping the scrubber at 60 % of its width
   const box = await c.page.locator('#scrubber').boundingBox();
   await c.page.mouse.click(box.x + 12 + (box.width - 24) * 0.6, box.y + box.height / 2);
-  await c.page.waitForFunction(() => window.__arabesque.room.state.time > 1);
+  await c.page.waitForFunction(() => window.__arabesque.room.state.room.time > 1);
   await c.page.keyboard.press('ArrowRight'); // and a count further
   const want = await c.page.evaluate(async () => {
     await new Promise((r) => setTimeout(r, 400));
-    return window.__arabesque.room.state.time;
+    return window.__arabesque.room.state.room.time;
   });
   await waitTime(c.page, want);
   await waitTime(v.page, want);
@@ -300,8 +300,8 @@ for (const [width, height] of [[1024, 768], [768, 1024]]) {
     const id = await newRoom(duet.id);
     const { page, context, errors } = await openPage(roomPath(id, 'conductor'), { width, height, touch: true });
     await waitReady(page);
-    const controls = ['#back', '.title-block', '#role-badge', '#conn-badge', '#share', '#camera-presets', '#mirror',
-      '#now', '#dancer-tabs', '#stave', '#notated', '#effort', '#scrubber', '#prev-key', '#step-back', '#play', '#step-fwd',
+    const controls = ['#back', '.title-block', '#role-badge', '#conn-badge', '#share', '#view-menu', '#closeups', '#mirror',
+      '#now', '#dancer-tabs', '#stave-scroll', '#pose-words', '#notated', '#effort', '#scrubber', '#prev-key', '#step-back', '#play', '#step-fwd',
       '#next-key', '#countin-toggle', '.group.tempo', '#loop-toggle', '.loop .stepper >> nth=0', '.loop .stepper >> nth=1'];
     // every box in one round trip (a page drawing with software WebGL answers slowly)
     const measure = (sels) => page.evaluate((list) => list.map((sel) => {
@@ -315,7 +315,7 @@ for (const [width, height] of [[1024, 768], [768, 1024]]) {
     const check = async (drawer) => {
       const boxes = [];
       for (const [sel, b, visible] of await measure(controls)) {
-        if (sel === '#notated' && !visible) continue; // the open drawer's place
+        if (['#notated', '#pose-words'].includes(sel) && !visible) continue; // the open drawer's place
         assert.ok(b && b.width > 0 && b.height > 0, `${sel} is shown (${drawer})`);
         assert.ok(b.x >= 0 && b.y >= 0 && b.x + b.width <= width + 0.5 && b.y + b.height <= height + 0.5,
           `${sel} inside the ${width}×${height} viewport (${drawer}): ${JSON.stringify(b)}`);
@@ -331,7 +331,7 @@ for (const [width, height] of [[1024, 768], [768, 1024]]) {
         }
       }
       // nothing inside the panels is cut off either: the stave and the effort rows fit their boxes
-      for (const sel of ['#stave', '#effort', '.now']) {
+      for (const sel of ['#stave-scroll', '#effort', '.now']) {
         const over = await page.$eval(sel, (e) => e.scrollHeight - e.clientHeight);
         assert.ok(over <= 1, `${sel} is not cut off (${drawer}): ${over}px hidden`);
       }
@@ -342,7 +342,7 @@ for (const [width, height] of [[1024, 768], [768, 1024]]) {
     await check('effort open');
     // touch targets: at least 44 px each way
     const targets = await measure(['#back', '#share', '#mirror', '#play', '#prev-key', '#step-back', '#step-fwd', '#next-key',
-      '#countin-toggle', '#loop-toggle', '#camera-presets button >> nth=0', '#camera-presets button >> nth=4',
+      '#countin-toggle', '#loop-toggle', '#view-menu', '#closeups button >> nth=0', '#closeups button >> nth=2',
       '#effort-reset', '#effort-open', '.loop .stepper button >> nth=0', '#dancer-tabs button >> nth=1', '#stage']);
     for (const [sel, b] of targets.slice(0, -1)) {
       assert.ok(b.width >= 44 && b.height >= 44, `${sel} is a touch target: ${b.width}×${b.height}`);
@@ -351,11 +351,15 @@ for (const [width, height] of [[1024, 768], [768, 1024]]) {
     const stage = targets[targets.length - 1][1];
     assert.ok(stage.width * stage.height > 0.3 * width * height, `the stage is large: ${JSON.stringify(stage)}`);
     // a camera preset by touch
+    await page.tap('#view-menu');
     await page.tap('#camera-presets [data-preset="behind"]');
     assert.equal(await page.getAttribute('#camera-presets [data-preset="behind"]', 'aria-checked'), 'true');
+    assert.equal(await page.textContent('#view-name'), 'Behind');
+    assert.equal(await page.isHidden('#camera-presets'), true, 'the menu closes once a view is chosen');
     await page.waitForTimeout(600);
     await shoot(page, `layout-${width}x${height}`);
     await page.tap('#mirror');
+    await page.tap('#view-menu');
     await page.tap('#camera-presets [data-preset="top"]');
     await page.waitForTimeout(600);
     await shoot(page, `layout-${width}x${height}-top-mirror`);

@@ -7,7 +7,7 @@ import {
   decodeFrame,
   parseServerMessage,
   control,
-} from '../vendor/arabesque-proto.mjs';
+} from '../proto/arabesque-proto.mjs'; // served by arabesque serve, built in
 
 export { control };
 

@@ -113,3 +113,27 @@ export function slerpInto(qa, qb, o, t, out) {
   out[0] = x / n; out[1] = y / n; out[2] = z / n; out[3] = w / n;
   return out;
 }
+
+// Two samples draw the same picture: the same pose at each end and, when the ends differ, the
+// same interpolation between them (a paused room streams the same pose with a moving alpha).
+export function samePose(p, s) {
+  if (p.a.dancers.length !== s.a.dancers.length) return false;
+  const pHolds = p.alpha === 0 || samePoseRecords(p.a, p.b);
+  const sHolds = s.alpha === 0 || samePoseRecords(s.a, s.b);
+  if (pHolds && sHolds) return samePoseRecords(p.a, s.a) || (samePoseRecords(p.b, s.a) && p.alpha === 1);
+  if (pHolds !== sHolds) return false;
+  return p.alpha === s.alpha && samePoseRecords(p.a, s.a) && samePoseRecords(p.b, s.b);
+}
+
+function samePoseRecords(x, y) {
+  if (x === y) return true;
+  if (x.dancers.length !== y.dancers.length) return false;
+  for (let i = 0; i < x.dancers.length; i++) {
+    const a = x.dancers[i], b = y.dancers[i];
+    if (a.index !== b.index || a.root[0] !== b.root[0] || a.root[1] !== b.root[1] || a.root[2] !== b.root[2]) return false;
+    const qa = a.rotations, qb = b.rotations;
+    if (qa.length !== qb.length) return false;
+    for (let j = 0; j < qa.length; j++) if (qa[j] !== qb[j]) return false;
+  }
+  return true;
+}

@@ -9,7 +9,7 @@ import * as THREE from 'three';
 import { GLTFLoader } from 'three/addons/loaders/GLTFLoader.js';
 import { OrbitControls } from 'three/addons/controls/OrbitControls.js';
 import { clone as cloneSkinned } from 'three/addons/utils/SkeletonUtils.js';
-import { slerpInto } from './playback.js';
+import { samePose, slerpInto } from './playback.js';
 
 // Per dancer: the leotard's colour on the avatar (the page's chips and tabs use a light tint of
 // the same hue, style.css .c0-.c7), and the mannequin's body colour. The leotards are dark and
@@ -25,6 +25,20 @@ export const PRESETS = {
   side: { dir: [-1, 0.1, 0], label: 'Side' },
   top: { dir: [0, 1, 0.0001], label: 'Top' },
 };
+
+// What each close-up frames: the joints, the margin above and below (metres).
+const ARMS = ['chest', 'neck', 'head', 'leftShoulder', 'rightShoulder', 'leftUpperArm', 'rightUpperArm',
+  'leftLowerArm', 'rightLowerArm', 'leftHand', 'rightHand', 'leftMiddleDistal', 'rightMiddleDistal'];
+const LEGS = ['leftLowerLeg', 'rightLowerLeg', 'leftFoot', 'rightFoot', 'leftToes', 'rightToes'];
+export const FOCUS = {
+  whole: { joints: ['hips', 'spine', ...ARMS, 'leftUpperLeg', 'rightUpperLeg', ...LEGS], margin: 0.05 },
+  arms: { joints: ARMS, margin: 0.12 },
+  feet: { joints: LEGS, margin: 0.06 },
+};
+// Two dancers this far apart across the view are both seen whole (shoulder to shoulder).
+const MIN_APART_M = 0.7;
+// How far the body reaches beyond a joint, upwards: the top of the head, the fingertips.
+const REACH = { head: 0.2, leftHand: 0.1, rightHand: 0.1 };
 
 export class Studio {
   constructor(container) {
@@ -58,17 +72,83 @@ export class Studio {
     this.mirror = false;
     this.dancers = []; // {root, bones: Map(name -> Object3D), hips, shadow}
     this.jointNames = [];
-    this.focus = new THREE.Vector3(0, 0.95, 0); // where the camera looks: the group's centre
-    this.focusGoal = this.focus.clone();
-    this.focusSpread = 0; // the group's width, metres
-    this.spreadGoal = 0;
-    this.focusDepth = 0; // the group's depth (z), metres
-    this.depthGoal = 0;
+    // what the camera frames (world, mirrored as shown): followed gently towards the goal
+    this.box = new THREE.Box3(new THREE.Vector3(-0.5, 0, -0.3), new THREE.Vector3(0.5, 1.9, 0.3));
+    this.boxGoal = this.box.clone();
+    this.focusPart = 'whole';
+    this.zoom = 1; // pinch or wheel on the stage, 1 = the volume fills the view
+    this.insetTop = 0; // px covered by the view's controls (setInsetTop)
+    this.v = new THREE.Vector3();
     this.firstPose = true;
     this.tween = null;
     this.q = new Float32Array(4);
     new ResizeObserver(() => this.resize()).observe(container);
     this.resize();
+    this.#pinch();
+  }
+
+  // Two fingers (or the wheel) on the stage zoom the framed view, whatever the preset.
+  #pinch() {
+    const el = this.renderer.domElement;
+    const pts = new Map();
+    let d0 = 0;
+    let z0 = 1;
+    const spread = () => {
+      const [a, b] = [...pts.values()];
+      return Math.hypot(a.x - b.x, a.y - b.y);
+    };
+    el.addEventListener('pointerdown', (e) => {
+      if (this.preset === 'free') return;
+      pts.set(e.pointerId, { x: e.clientX, y: e.clientY });
+      if (pts.size === 2) {
+        d0 = spread();
+        z0 = this.zoom;
+      }
+    });
+    el.addEventListener('pointermove', (e) => {
+      if (!pts.has(e.pointerId)) return;
+      pts.set(e.pointerId, { x: e.clientX, y: e.clientY });
+      if (pts.size === 2 && d0 > 0) this.setZoom(z0 * (spread() / d0));
+    });
+    const up = (e) => {
+      pts.delete(e.pointerId);
+      d0 = 0;
+    };
+    el.addEventListener('pointerup', up);
+    el.addEventListener('pointercancel', up);
+    el.addEventListener('wheel', (e) => {
+      if (this.preset === 'free') return;
+      e.preventDefault();
+      this.setZoom(this.zoom * Math.exp(-e.deltaY * 0.0015));
+    }, { passive: false });
+  }
+
+  /** The camera's volume at its goal at once (no easing). */
+  settle() {
+    this.box.copy(this.boxGoal);
+    this.dirty = true;
+  }
+
+  /** Pixels at the top of the stage that the view's controls cover. */
+  setInsetTop(px) {
+    if (Math.abs(px - this.insetTop) < 1) return;
+    this.insetTop = px;
+    this.dirty = true;
+  }
+
+  setZoom(z) {
+    this.zoom = Math.min(4, Math.max(0.5, z));
+    this.dirty = true;
+  }
+
+  /** Frames 'whole' (the default), 'arms' or 'feet'. */
+  setFocus(part) {
+    this.focusPart = FOCUS[part] ? part : 'whole';
+    this.zoom = 1;
+    this.#measure();
+    this.box.copy(this.boxGoal);
+    this.dirty = true;
+    if (this.preset !== 'free') this.#placeCamera(true);
   }
 
   #lights() {
@@ -142,6 +222,9 @@ export class Studio {
       this.world.add(root, shadow);
       this.dancers.push({ id: d.id, root, bones, hips: bones.get('hips'), shadow, nodes: this.jointNames.map((n) => bones.get(n) || null) });
     });
+    // samples applied while the avatar loaded moved no figure: the next one must
+    this.lastSample = null;
+    this.dirty = true;
   }
 
   #cloneAvatar(template, colour) {
@@ -167,9 +250,9 @@ export class Studio {
    * slerps a..b by alpha. Dancers not in the frame are hidden.
    */
   applySample(s) {
-    if (!s) return;
+    if (!s) return false;
     // nothing moved (paused: the room still streams the same pose every tick): draw nothing
-    if (!this.dirty && this.lastSample && samePose(this.lastSample, s)) return;
+    if (this.lastSample && samePose(this.lastSample, s)) return false;
     this.lastSample = s;
     this.dirty = true;
     const seen = new Set();
@@ -203,17 +286,41 @@ export class Studio {
       if (!seen.has(i)) d.root.visible = d.shadow.visible = false;
     });
     if (n) {
-      // the camera follows the group gently
-      this.focusGoal.set(cx / n, 1.02, cz / n);
-      this.spreadGoal = maxX - minX;
-      this.depthGoal = maxZ - minZ;
+      this.#measure();
       if (this.firstPose) {
         this.firstPose = false;
-        this.focus.copy(this.focusGoal);
-        this.focusSpread = this.spreadGoal;
-        this.focusDepth = this.depthGoal;
+        this.box.copy(this.boxGoal);
       }
     }
+    return true;
+  }
+
+  // The volume the camera frames, from the shown dancers' joints as drawn (mirrored too; all
+  // dancers, wherever they have travelled): the whole body from the floor to the fingertips or the top of the head,
+  // the arms and head, or the feet and shins.
+  #measure() {
+    const box = this.boxGoal.makeEmpty();
+    const v = this.v;
+    this.world.updateMatrixWorld(true);
+    this.centres = [];
+    for (const d of this.dancers) {
+      if (!d.root.visible) continue;
+      if (d.hips) {
+        d.hips.getWorldPosition(v);
+        this.centres.push([v.x, v.z]);
+      }
+      for (const name of FOCUS[this.focusPart].joints) {
+        const b = d.bones.get(name);
+        if (!b) continue;
+        b.getWorldPosition(v);
+        box.expandByPoint(v);
+        const lift = REACH[name];
+        if (lift) box.expandByPoint(v.set(v.x, v.y + lift, v.z));
+      }
+    }
+    if (box.isEmpty()) return;
+    if (this.focusPart !== 'arms') box.min.y = Math.min(box.min.y, 0); // the feet on the floor
+    box.expandByVector(v.set(0.18, FOCUS[this.focusPart].margin, 0.18));
   }
 
   /** Screen positions (CSS px in the canvas) above each shown dancer's head, or null. */
@@ -242,26 +349,74 @@ export class Studio {
     this.mirror = on;
     this.dirty = true;
     this.world.scale.x = on ? -1 : 1;
+    this.#measure();
+    this.box.copy(this.boxGoal);
   }
 
   #presetPose() {
     const p = PRESETS[this.preset] || PRESETS.audience;
-    const dir = new THREE.Vector3(...p.dir).normalize();
+    const dir = this.#unhidden(new THREE.Vector3(...p.dir)).normalize();
     const fovV = THREE.MathUtils.degToRad(this.camera.fov);
     const fovH = 2 * Math.atan(Math.tan(fovV / 2) * this.camera.aspect);
+    const size = this.box.getSize(this.v);
+    const target = this.box.getCenter(new THREE.Vector3());
     const top = this.preset === 'top';
-    // fit ~2.3 m of height (a dancer with raised arms) and the group's extent across the view,
-    // with margins; the group's extent along the view moves the camera back by half of it, so
-    // that the dancer nearest the camera fits too
-    const across = Math.abs(dir.x) > Math.abs(dir.z) ? this.focusDepth : this.focusSpread;
-    const along = top ? 0 : Math.abs(dir.x) > Math.abs(dir.z) ? this.focusSpread : this.focusDepth;
-    const needH = top ? 2.6 + Math.max(this.focusSpread, this.focusDepth) : 2.5;
-    const needW = 1.6 + (top ? this.focusSpread : across);
-    const dist = Math.max(needH / 2 / Math.tan(fovV / 2), needW / 2 / Math.tan(fovH / 2)) * 1.08 + along / 2;
-    const target = this.focus.clone();
-    if (this.mirror) target.x = -target.x;
-    if (top) target.y = 0;
+    let needH, needW, along;
+    if (top) {
+      needH = size.z + 0.6;
+      needW = size.x + 0.6;
+      along = 0;
+      target.y = 0;
+    } else {
+      // the volume's height up the view, its extent across it; its depth along the view moves
+      // the camera back by half of it, so that the dancer nearest the camera fits too
+      const sideways = Math.abs(dir.x) > Math.abs(dir.z);
+      needH = size.y;
+      needW = sideways ? size.z : size.x;
+      along = sideways ? size.x : size.z;
+    }
+    // the top inset (the view's toolbar and the name labels) is not counted: the volume fills
+    // the view below it, and the view's centre moves up by half the inset
+    const h = Math.max(1, this.container.clientHeight);
+    const free = Math.max(0.4, 1 - this.insetTop / h);
+    const fullH = needH / free;
+    // from above, the volume's top (the heads, raised arms) is nearer the camera than the floor
+    const lift = top ? Math.max(0, this.box.max.y) : 0;
+    const dist = Math.max(fullH / 2 / Math.tan(fovV / 2), needW / 2 / Math.tan(fovH / 2)) / this.zoom + along / 2 + lift;
+    const frustumH = 2 * Math.tan(fovV / 2) * (dist - along / 2 - lift);
+    if (!top) target.y += (frustumH * (1 - free)) / 2;
     return { position: target.clone().addScaledVector(dir, dist), target };
+  }
+
+  // A view along the line between two dancers shows one behind the other: turn it about the
+  // vertical, by as little as will do, until every two dancers stand apart across the view.
+  #unhidden(dir) {
+    const c = this.centres || [];
+    if (c.length < 2 || Math.abs(dir.y) > 0.9) return dir;
+    const apart = (yaw) => {
+      const x = dir.x * Math.cos(yaw) + dir.z * Math.sin(yaw);
+      const z = -dir.x * Math.sin(yaw) + dir.z * Math.cos(yaw);
+      const n = Math.hypot(x, z) || 1;
+      let least = Infinity;
+      for (let i = 0; i < c.length; i++) {
+        for (let j = i + 1; j < c.length; j++) {
+          // the two dancers' distance across the view (perpendicular to it, on the floor)
+          least = Math.min(least, Math.abs(((c[i][0] - c[j][0]) * z - (c[i][1] - c[j][1]) * x) / n));
+        }
+      }
+      return least;
+    };
+    let best = 0;
+    for (const deg of [0, 15, -15, 30, -30, 45, -45, 60, -60]) {
+      const yaw = THREE.MathUtils.degToRad(deg);
+      if (apart(yaw) >= MIN_APART_M) {
+        best = yaw;
+        break;
+      }
+      if (apart(yaw) > apart(best) + 0.05) best = yaw;
+    }
+    if (!best) return dir;
+    return new THREE.Vector3(dir.x * Math.cos(best) + dir.z * Math.sin(best), dir.y, -dir.x * Math.sin(best) + dir.z * Math.cos(best));
   }
 
   #placeCamera(animate) {
@@ -278,13 +433,27 @@ export class Studio {
 
   /** Draws the scene if anything changed since the last drawing; returns whether it drew. */
   render(now) {
-    // the camera follows the group gently
-    if (this.focus.distanceToSquared(this.focusGoal) > 1e-8 || Math.abs(this.focusSpread - this.spreadGoal) > 1e-4 ||
-        Math.abs(this.focusDepth - this.depthGoal) > 1e-4) {
-      this.focus.lerp(this.focusGoal, 0.06);
-      this.focusSpread += (this.spreadGoal - this.focusSpread) * 0.06;
-      this.focusDepth += (this.depthGoal - this.focusDepth) * 0.06;
+    // the camera follows the volume gently: out quickly (nothing is cut off for long), in
+    // slowly (a raised arm does not make the view pump), by time, not by frames drawn
+    if (!this.boxGoal.isEmpty()) {
+      const dt = Math.min(0.25, Math.max(0, (now - (this.lastNow ?? now)) / 1000));
+      const grow = 1 - Math.exp(-dt * 6);
+      const shrink = 1 - Math.exp(-dt * 1.2);
+      let moved = false;
+      for (const k of ['x', 'y', 'z']) {
+        const lo = this.boxGoal.min[k] < this.box.min[k] ? grow : shrink;
+        const hi = this.boxGoal.max[k] > this.box.max[k] ? grow : shrink;
+        const dl = (this.boxGoal.min[k] - this.box.min[k]) * lo;
+        const dh = (this.boxGoal.max[k] - this.box.max[k]) * hi;
+        if (Math.abs(this.boxGoal.min[k] - this.box.min[k]) > 1e-3 || Math.abs(this.boxGoal.max[k] - this.box.max[k]) > 1e-3) {
+          this.box.min[k] += dl;
+          this.box.max[k] += dh;
+          moved = true;
+        }
+      }
+      if (moved) this.dirty = true;
     }
+    this.lastNow = now;
     if (this.preset !== 'free') {
       const to = this.#presetPose();
       const moving = this.tween || to.position.distanceToSquared(this.camera.position) > 1e-8;
@@ -307,22 +476,6 @@ export class Studio {
     this.dirty = false;
     return true;
   }
-}
-
-// Two samples draw the same picture: same records, same interpolation, same rotations and roots.
-function samePose(p, s) {
-  if (p.alpha !== s.alpha || p.a.dancers.length !== s.a.dancers.length) return false;
-  const eq = (x, y) => {
-    if (x === y) return true;
-    for (let i = 0; i < x.dancers.length; i++) {
-      const a = x.dancers[i], b = y.dancers[i];
-      if (a.index !== b.index || a.root[0] !== b.root[0] || a.root[1] !== b.root[1] || a.root[2] !== b.root[2]) return false;
-      const qa = a.rotations, qb = b.rotations;
-      for (let j = 0; j < qa.length; j++) if (qa[j] !== qb[j]) return false;
-    }
-    return true;
-  };
-  return eq(p.a, s.a) && (p.alpha === 0 || eq(p.b, s.b));
 }
 
 function isSoftwareGL() {

@@ -1,9 +1,62 @@
-// A five-line Benesh stave in SVG: a few key-pose frames, the current one highlighted.
-// Lines, from the bottom: 1 floor, 2 knee, 3 waist, 4 shoulder, 5 top of the head; 6 (full
-// reach above the head) is one space above the top line. The stave is read from behind the
-// dancer, so the dancer's right is on the right of each frame. Signs: level — a short
-// horizontal stroke; in front — a dot; behind — a short vertical stroke. Hands are drawn in the
-// hand colour, feet in the foot colour; bends (elbow, knee) as small crosses.
+// The key poses on a five-line Benesh stave, in SVG, the whole score in one strip.
+//
+// The stave is read from behind the dancer (the dancer's right on the right of each frame).
+// Lines, from the bottom: floor, knee, waist, shoulder, top of the head; height 6 (full reach
+// above the head) is a space above the top line. At each extremity's place a sign: level — a
+// short horizontal stroke; in front — a dot; behind — a short vertical stroke; hands in the hand
+// colour, feet in the foot colour; a supporting foot has a small arc under it (weight on it);
+// bends (elbow, knee) are small crosses at the bend's place. Bar lines cross the stave; each
+// frame's count is written above it, each bar's number above its bar line.
+//
+// layoutStave() is pure (tested in node); drawStave() renders a layout into an <svg>.
+import { BENDS, EXTREMITIES, countLabel } from './notation.js';
+
+export const STAVE = { space: 20, frameWidth: 92, margin: 18 };
+
+/**
+ * Geometry of `keys` on the stave: {width, height, lines: [y], barLines: [{x, bar}], frames:
+ * [{index, x0, cx, width, label, signs: [{name, limb, depth, x, y, support}], bends: [{name, x, y}]}]}.
+ */
+export function layoutStave(keys, { space = STAVE.space, frameWidth = STAVE.frameWidth, margin = STAVE.margin } = {}) {
+  const top = space * 2.9; // above: the bar numbers, the counts, and height 6
+  const bottom = top + space * 4;
+  const yOf = (h) => bottom - (h - 1) * space;
+  const half = frameWidth * 0.36;
+  const frames = [];
+  const barLines = [];
+  let x = margin;
+  let lastBar = null;
+  keys.forEach((k, i) => {
+    if (k.bar !== lastBar) {
+      barLines.push({ x, bar: k.bar });
+      lastBar = k.bar;
+      x += space * 0.4;
+    }
+    const cx = x + frameWidth / 2;
+    const signs = [];
+    for (const name of EXTREMITIES) {
+      const s = k.signs[name];
+      if (!s) continue;
+      const side = name.startsWith('right') ? 1 : -1;
+      signs.push({
+        name, limb: name.endsWith('hand') ? 'hand' : 'foot', depth: s.depth,
+        x: cx + side * s.width * half, y: yOf(s.height), support: !!s.support,
+      });
+    }
+    const bends = [];
+    for (const name of BENDS) {
+      const b = k.bends && k.bends[name];
+      if (!b) continue;
+      const side = name.startsWith('right') ? 1 : -1;
+      bends.push({ name, x: cx + side * b.width * half, y: yOf(b.height) });
+    }
+    frames.push({ index: i, x0: x, cx, width: frameWidth, label: countLabel(k.count), bar: k.bar, signs, bends });
+    x += frameWidth;
+  });
+  barLines.push({ x, bar: null }); // the closing double bar
+  const lines = [0, 1, 2, 3, 4].map((l) => bottom - l * space);
+  return { width: x + margin, height: bottom + space * 1.1, top, bottom, space, lines, barLines, frames };
+}
 
 const NS = 'http://www.w3.org/2000/svg';
 const el = (name, attrs = {}, text) => {
@@ -13,88 +66,54 @@ const el = (name, attrs = {}, text) => {
   return e;
 };
 
-function drawSign(g, x, y, depth, cls, size) {
-  if (depth === 'front') {
-    g.append(el('circle', { cx: x, cy: y, r: size * 0.34, class: `sign ${cls} dot` }));
-  } else if (depth === 'behind') {
-    g.append(el('line', { x1: x, y1: y - size * 0.55, x2: x, y2: y + size * 0.55, class: `sign ${cls} stroke` }));
-  } else {
-    g.append(el('line', { x1: x - size * 0.55, y1: y, x2: x + size * 0.55, y2: y, class: `sign ${cls} stroke` }));
+function drawSign(g, s, size) {
+  const cls = `sign ${s.limb}`;
+  if (s.depth === 'front') g.append(el('circle', { cx: s.x, cy: s.y, r: size * 0.26, class: `${cls} dot` }));
+  else if (s.depth === 'behind') g.append(el('line', { x1: s.x, y1: s.y - size * 0.42, x2: s.x, y2: s.y + size * 0.42, class: `${cls} stroke` }));
+  else g.append(el('line', { x1: s.x - size * 0.42, y1: s.y, x2: s.x + size * 0.42, y2: s.y, class: `${cls} stroke` }));
+  if (s.support) {
+    const r = size * 0.34;
+    g.append(el('path', { d: `M${s.x - r},${s.y + size * 0.3}Q${s.x},${s.y + size * 0.62} ${s.x + r},${s.y + size * 0.3}`, class: 'sign support' }));
   }
 }
 
-function drawBend(g, x, y, size) {
-  const s = size * 0.32;
-  g.append(el('path', { d: `M${x - s},${y - s}L${x + s},${y + s}M${x - s},${y + s}L${x + s},${y - s}`, class: 'sign bend stroke' }));
-}
-
-/**
- * Draws `keys[from..to]` of one dancer into `svg`, highlighting index `current`.
- * @param svg an <svg> element; its viewBox is set here
- */
-export function drawStave(svg, keys, current, { space = 16, frameWidth = 92 } = {}) {
-  while (svg.firstChild) svg.firstChild.remove();
-  const n = keys.length;
-  if (!n) {
-    svg.setAttribute('viewBox', '0 0 300 140');
-    svg.append(el('text', { x: 150, y: 70, class: 'stave-empty', 'text-anchor': 'middle' }, 'no key poses'));
+/** Renders `layout` into `svg` (replacing its content); frames carry data-key-index. */
+export function drawStave(svg, layout) {
+  const { width, height, top, bottom, space } = layout;
+  svg.setAttribute('viewBox', `0 0 ${width} ${height}`);
+  svg.setAttribute('width', String(width));
+  svg.setAttribute('height', String(height));
+  const parts = [];
+  if (!layout.frames.length) {
+    parts.push(el('text', { x: width / 2, y: height / 2, class: 'stave-empty', 'text-anchor': 'middle' }, 'no key poses'));
+    svg.replaceChildren(...parts);
     return;
   }
-  // a window of frames around the current one
-  const show = 3;
-  let from = Math.max(0, (current < 0 ? 0 : current) - 1);
-  if (from + show > n) from = Math.max(0, n - show);
-  const to = Math.min(n, from + show);
-  const top = space * 2.6; // room for the bar/count labels and height 6
-  const bottom = top + space * 4;
-  const width = (to - from) * frameWidth + space;
-  const height = bottom + space * 1.4;
-  svg.setAttribute('viewBox', `0 0 ${width} ${height}`);
-  const yOf = (h) => bottom - (h - 1) * space;
-  // highlight
-  for (let i = from; i < to; i++) {
-    const x0 = space / 2 + (i - from) * frameWidth;
-    if (i === current) svg.append(el('rect', { x: x0 + 2, y: top - space * 2.4, width: frameWidth - 4, height: bottom - top + space * 3.6, rx: 8, class: 'frame-current' }));
-  }
-  // stave lines
-  for (let l = 0; l < 5; l++) {
-    svg.append(el('line', { x1: space / 2, x2: width - space / 2, y1: bottom - l * space, y2: bottom - l * space, class: 'stave-line' }));
-  }
-  let lastBar = from > 0 ? keys[from - 1].bar : null;
-  for (let i = from; i < to; i++) {
-    const k = keys[i];
-    const x0 = space / 2 + (i - from) * frameWidth;
-    const cx = x0 + frameWidth / 2;
-    const half = frameWidth * 0.36;
-    const g = el('g', { class: i === current ? 'frame is-current' : 'frame', 'data-key-index': i });
-    if (k.bar !== lastBar && i > from) {
-      svg.append(el('line', { x1: x0, x2: x0, y1: top, y2: bottom, class: 'bar-line' }));
+  for (const f of layout.frames) {
+    const g = el('g', { class: 'frame', 'data-key-index': f.index });
+    g.append(el('rect', { x: f.x0 + 2, y: top - space * 2.1, width: f.width - 4, height: bottom - top + space * 3.05, rx: 10, class: 'frame-hit' }));
+    g.append(el('text', { x: f.cx, y: top - space * 1.35, 'text-anchor': 'middle', class: 'frame-label' }, f.label));
+    g.append(el('line', { x1: f.cx, x2: f.cx, y1: top, y2: bottom, class: 'frame-centre' }));
+    for (const s of f.signs) drawSign(g, s, space);
+    for (const b of f.bends) {
+      const r = space * 0.24;
+      g.append(el('path', { d: `M${b.x - r},${b.y - r}L${b.x + r},${b.y + r}M${b.x - r},${b.y + r}L${b.x + r},${b.y - r}`, class: 'sign bend' }));
     }
-    lastBar = k.bar;
-    g.append(el('text', { x: cx, y: top - space * 1.3, 'text-anchor': 'middle', class: 'frame-label' }, `${k.bar}·${fmtCount(k.count)}`));
-    // the body's centre line, faint
-    g.append(el('line', { x1: cx, x2: cx, y1: top, y2: bottom, class: 'frame-centre' }));
-    for (const [name, s] of Object.entries(k.signs)) {
-      if (!s) continue;
-      const side = name.startsWith('right') ? 1 : -1;
-      const cls = name.endsWith('hand') ? 'hand' : 'foot';
-      drawSign(g, cx + side * s.w * half, yOf(s.h), s.depth, cls, space);
-    }
-    for (const [name, b] of Object.entries(k.bends || {})) {
-      const side = name.startsWith('right') ? 1 : -1;
-      drawBend(g, cx + side * b.w * half, yOf(b.h), space);
-    }
-    svg.append(g);
+    parts.push(g);
   }
-  // the L/R reminder under the stave
-  svg.append(el('text', { x: space, y: height - 4, class: 'stave-side' }, 'L'));
-  svg.append(el('text', { x: width - space, y: height - 4, 'text-anchor': 'end', class: 'stave-side' }, 'R'));
+  for (const y of layout.lines) parts.push(el('line', { x1: layout.frames[0].x0 - space * 0.4, x2: width - STAVE.margin, y1: y, y2: y, class: 'stave-line' }));
+  layout.barLines.forEach((b, i) => {
+    const last = i === layout.barLines.length - 1;
+    parts.push(el('line', { x1: b.x, x2: b.x, y1: top, y2: bottom, class: last ? 'bar-line end' : 'bar-line' }));
+    if (b.bar !== null) parts.push(el('text', { x: b.x + 3, y: top - space * 2.25, class: 'bar-label' }, `bar ${b.bar}`));
+  });
+  svg.replaceChildren(...parts);
 }
 
-function fmtCount(c) {
-  const n = Math.floor(c + 1e-6);
-  const f = c - n;
-  if (f < 1e-6) return `${n}`;
-  if (Math.abs(f - 0.5) < 1e-6) return `${n}&`;
-  return c.toFixed(2).replace(/0+$/, '');
+/** Marks frame `index` current (and no other). */
+export function highlightFrame(svg, index) {
+  for (const g of svg.querySelectorAll('.frame.is-current')) g.classList.remove('is-current');
+  const g = svg.querySelector(`.frame[data-key-index="${index}"]`);
+  if (g) g.classList.add('is-current');
+  return g;
 }

@@ -1,10 +1,10 @@
 // Copies what the page imports into vendor/ (git-ignored), so `arabesque serve` can serve the
 // viewer as plain static files with no build step. Run by `npm ci` (postinstall) and by
-// `npm run vendor`. Sources:
+// `npm run vendor`. Source:
 //   node_modules/three  -> vendor/three/ (three.module.js + three.core.js, and the addons the
 //                          page uses, with the same relative layout as three/examples/jsm)
-//   ../proto/js/arabesque-proto.mjs -> vendor/arabesque-proto.mjs (the tested room-protocol
-//                          decoder; the server serves only web-viewer/, so the page needs a copy)
+// The room protocol's decoder is not copied: `arabesque serve` serves the one it was built with
+// at /proto/arabesque-proto.mjs.
 import { copyFileSync, mkdirSync, existsSync, rmSync } from 'node:fs';
 import { dirname, join } from 'node:path';
 import { fileURLToPath } from 'node:url';
@@ -32,6 +32,4 @@ for (const [from, to] of files) {
   mkdirSync(dirname(join(out, to)), { recursive: true });
   copyFileSync(join(three, from), join(out, to));
 }
-const proto = join(here, '..', 'proto', 'js', 'arabesque-proto.mjs');
-copyFileSync(proto, join(out, 'arabesque-proto.mjs'));
-console.log(`vendor: ${files.length + 1} files in ${out}`);
+console.log(`vendor: ${files.length} files in ${out}`);

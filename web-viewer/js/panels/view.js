@@ -1,0 +1,67 @@
+// How the stage is seen: the camera views (front, behind, side, top, orbit), the close-ups
+// (whole body, arms, feet), mirror mode, and the dancers' name labels (never overlapping).
+import { placeLabels } from '../labels.js';
+import { $, on } from './dom.js';
+
+export function mountView(room) {
+  const menu = (open) => {
+    $('camera-presets').hidden = !open;
+    $('view-menu').setAttribute('aria-expanded', String(open));
+  };
+  on(room, 'view-menu', 'click', () => menu($('camera-presets').hidden));
+  document.addEventListener('pointerdown', (e) => {
+    if (!e.target.closest('.stage-tools.left')) menu(false);
+  }, room.listen);
+  for (const b of document.querySelectorAll('#camera-presets [data-preset]')) {
+    b.addEventListener('click', () => {
+      room.setView({ preset: b.dataset.preset });
+      menu(false);
+    }, room.listen);
+  }
+  for (const b of document.querySelectorAll('#closeups [data-focus]')) {
+    b.addEventListener('click', () => {
+      room.studio.setFocus(b.dataset.focus);
+      for (const x of document.querySelectorAll('#closeups [data-focus]')) x.setAttribute('aria-checked', String(x === b));
+    }, room.listen);
+  }
+  on(room, 'mirror', 'click', () => room.setView({ mirror: !room.state.mirror }));
+  // the view's controls sit in the stage's top corners, clear of a dancer in the middle; in a
+  // duet the name labels above the heads get a row of their own
+  room.signals.hello.add((h) => room.studio.setInsetTop(h.dancers.length > 1 ? 34 : 0));
+  room.signals.view.add(({ preset, mirror }) => {
+    for (const b of document.querySelectorAll('#camera-presets [data-preset]')) {
+      b.setAttribute('aria-checked', String(b.dataset.preset === preset));
+      if (b.dataset.preset === preset) $('view-name').textContent = b.textContent;
+    }
+    $('mirror').setAttribute('aria-pressed', String(mirror));
+    document.body.dataset.mirror = String(mirror);
+  });
+
+  let labels = [];
+  let sizes = [];
+  room.signals.hello.add((h) => {
+    labels = h.dancers.map((d, i) => {
+      const s = document.createElement('span');
+      s.className = `name-label c${i % 8}`;
+      s.textContent = d.name;
+      s.hidden = true;
+      return s;
+    });
+    sizes = [];
+    $('name-labels').replaceChildren(...(h.dancers.length > 1 ? labels : []));
+  });
+  room.signals.drawn.add(() => {
+    if (labels.length < 2) return;
+    if (sizes.length !== labels.length || sizes.some((s) => !s.w)) {
+      for (const l of labels) l.hidden = false;
+      sizes = labels.map((l) => ({ w: l.offsetWidth, h: l.offsetHeight }));
+    }
+    const host = $('canvas-host');
+    const at = placeLabels(room.studio.labelPositions(), sizes, { width: host.clientWidth, height: host.clientHeight });
+    at.forEach((p, i) => {
+      const l = labels[i];
+      l.hidden = !p;
+      if (p) l.style.transform = `translate(${p.x.toFixed(1)}px, ${p.y.toFixed(1)}px)`;
+    });
+  });
+}
