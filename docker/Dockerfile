@@ -16,7 +16,8 @@ COPY . .
 RUN cmake -S . -B /build -G Ninja -DCMAKE_BUILD_TYPE=Release -DARABESQUE_BENCH=OFF \
  && cmake --build /build --target arabesque \
  && strip /build/server/arabesque
-# the page's vendor/ folder (three.js and the protocol decoder), no dev dependencies
+# the page's vendor/ folder (three.js; the protocol decoder is built into arabesque), no dev
+# dependencies
 RUN cd web-viewer && npm ci --omit=dev --no-audit --no-fund
 
 FROM debian:bookworm-slim AS runtime
