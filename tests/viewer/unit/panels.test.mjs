@@ -68,3 +68,13 @@ test('loop range steppers keep from <= to within the score', async () => {
   assert.deepEqual(stepRange({ from: 3, to: 3 }, 'to', -1, 1, 4), { from: 2, to: 2 }, 'to pulls from');
   assert.deepEqual(stepRange({ from: 1, to: 4 }, 'from', -1, 1, 4), { from: 1, to: 4 }, 'clamped');
 });
+
+test('name labels keep clear of the stage\'s toolbars', () => {
+  const sizes = [{ w: 80, h: 24 }, { w: 80, h: 24 }];
+  const bar = { x: 0, y: 0, w: 300, h: 60 };
+  const at = placeLabels([{ x: 100, y: 70 }, { x: 500, y: 70 }], sizes, { width: 800, height: 600 }, [bar]);
+  const box = (p, s) => ({ x: p.x, y: p.y, w: s.w, h: s.h });
+  assert.ok(!overlap(at[0], bar, sizes[0], bar), `a label under the toolbar: ${JSON.stringify(at[0])}`);
+  assert.deepEqual(at[1], { x: 460, y: 46 }, 'one away from it stays above its head');
+  assert.ok(box(at[0], sizes[0]).y >= 60, 'moved below the toolbar');
+});

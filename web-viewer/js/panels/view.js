@@ -26,8 +26,19 @@ export function mountView(room) {
   }
   on(room, 'mirror', 'click', () => room.setView({ mirror: !room.state.mirror }));
   // the view's controls sit in the stage's top corners, clear of a dancer in the middle; in a
-  // duet the name labels above the heads get a row of their own
-  room.signals.hello.add((h) => room.studio.setInsetTop(h.dancers.length > 1 ? 34 : 0));
+  // duet the dancers stand below them and a row for the name labels above their heads
+  const corners = () => [...document.querySelectorAll('.stage-tools')].map((t) => ({
+    x: t.offsetLeft, y: t.offsetTop, w: t.offsetWidth, h: t.offsetHeight,
+  }));
+  const inset = () => {
+    const duet = room.hello && room.hello.dancers.length > 1;
+    const below = Math.max(0, ...corners().map((c) => c.y + c.h));
+    room.studio.setInsetTop(duet ? below + 40 : 0);
+  };
+  room.signals.hello.add(inset);
+  const watch = new ResizeObserver(inset);
+  watch.observe($('stage'));
+  room.aborted.signal.addEventListener('abort', () => watch.disconnect());
   room.signals.view.add(({ preset, mirror }) => {
     for (const b of document.querySelectorAll('#camera-presets [data-preset]')) {
       b.setAttribute('aria-checked', String(b.dataset.preset === preset));
@@ -57,7 +68,7 @@ export function mountView(room) {
       sizes = labels.map((l) => ({ w: l.offsetWidth, h: l.offsetHeight }));
     }
     const host = $('canvas-host');
-    const at = placeLabels(room.studio.labelPositions(), sizes, { width: host.clientWidth, height: host.clientHeight });
+    const at = placeLabels(room.studio.labelPositions(), sizes, { width: host.clientWidth, height: host.clientHeight }, corners());
     at.forEach((p, i) => {
       const l = labels[i];
       l.hidden = !p;
