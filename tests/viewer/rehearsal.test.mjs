@@ -393,7 +393,7 @@ test('the count-in of a 3/4 bar at 72 bpm lasts 2.5 s ± 50 ms with the CPU thro
   const beats = r.beats.filter(([n]) => n > 0);
   assert.deepEqual(beats.map(([n]) => n), [1, 2, 3], 'each beat shown once, in order');
   const lasted = r.end - r.start;
-  console.log(`# count-in under 4× throttle (${fps.toFixed(1)} fps): from the bar's start, beats shown at ${beats.map(([n, t]) => `${n}: ${(t - r.start).toFixed(0)}`).join(', ')} ms, play sent at ${lasted.toFixed(0)} ms`);
+  console.log(`# count-in under 4× throttle (${fps.toFixed(1)} fps idle, ${r.draws} stage draws during it): from the bar's start, beats shown at ${beats.map(([n, t]) => `${n}: ${(t - r.start).toFixed(0)}`).join(', ')} ms, play sent at ${lasted.toFixed(0)} ms`);
   assert.ok(Math.abs(lasted - 2500) <= 50, `the count-in lasted ${lasted.toFixed(0)} ms`);
   beats.forEach(([n, t]) => assert.ok(Math.abs(t - r.start - ((n - 1) * 2500) / 3) <= 50, `beat ${n} at ${(t - r.start).toFixed(0)} ms`));
   assert.deepEqual(errors, []);

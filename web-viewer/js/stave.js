@@ -4,7 +4,8 @@
 // Lines, from the bottom: floor, knee, waist, shoulder, top of the head; height 6 (full reach
 // above the head) is a space above the top line. At each extremity's place a sign: level — a
 // short horizontal stroke; in front — a dot; behind — a short vertical stroke; hands in the hand
-// colour, feet in the foot colour; a supporting foot has a small arc under it (weight on it);
+// colour, feet in the foot colour; a supporting foot has a small arc under it (weight on it), a
+// hand on the body (hip, shoulder) a ring round its sign;
 // bends (elbow, knee) are small crosses at the bend's place. Bar lines cross the stave; each
 // frame's count is written above it, each bar's number above its bar line.
 //
@@ -41,6 +42,7 @@ export function layoutStave(keys, { space = STAVE.space, frameWidth = STAVE.fram
       signs.push({
         name, limb: name.endsWith('hand') ? 'hand' : 'foot', depth: s.depth,
         x: cx + side * s.width * half, y: yOf(s.height), support: !!s.support,
+        touches: s.contact === 'on-hip' || s.contact === 'on-shoulder', // a hand on the body
       });
     }
     const bends = [];
@@ -71,6 +73,7 @@ function drawSign(g, s, size) {
   if (s.depth === 'front') g.append(el('circle', { cx: s.x, cy: s.y, r: size * 0.26, class: `${cls} dot` }));
   else if (s.depth === 'behind') g.append(el('line', { x1: s.x, y1: s.y - size * 0.42, x2: s.x, y2: s.y + size * 0.42, class: `${cls} stroke` }));
   else g.append(el('line', { x1: s.x - size * 0.42, y1: s.y, x2: s.x + size * 0.42, y2: s.y, class: `${cls} stroke` }));
+  if (s.touches) g.append(el('circle', { cx: s.x, cy: s.y, r: size * 0.5, class: 'sign contact' }));
   if (s.support) {
     const r = size * 0.34;
     g.append(el('path', { d: `M${s.x - r},${s.y + size * 0.3}Q${s.x},${s.y + size * 0.62} ${s.x + r},${s.y + size * 0.3}`, class: 'sign support' }));

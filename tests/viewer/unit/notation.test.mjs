@@ -88,6 +88,14 @@ test('the stave is read from behind: the dancer\'s right on the right, heights o
   assert.equal(at('right-foot').limb, 'foot');
   assert.equal(at('right-foot').support, true);
   assert.equal(at('right-hand').support, false);
+  assert.equal(at('right-hand').touches, false);
+});
+
+test('a hand on the hip or the shoulder is marked as touching', () => {
+  const k = key(0, 0, 1, 1, { ...standing, 'left-hand': sign(3, 0.4, 'level', { contact: 'on-hip' }) });
+  const f = layoutStave([k]).frames[0];
+  assert.equal(f.signs.find((s) => s.name === 'left-hand').touches, true);
+  assert.equal(f.signs.find((s) => s.name === 'right-hand').touches, false);
 });
 
 test('bends are placed like signs', () => {

@@ -38,7 +38,7 @@ export function createCountIn(room) {
       const r = run;
       run = null;
       show(0);
-      room.debug.countIn = { start: r.start, end: performance.now(), beats: r.counts, beatMs: r.beatMs };
+      room.debug.countIn = { start: r.start, end: performance.now(), beats: r.counts, beatMs: r.beatMs, draws: room.debug.draws - r.draws };
       room.send(control.play());
       room.signals.countIn.dispatch(0);
       return;
@@ -62,7 +62,7 @@ export function createCountIn(room) {
       const beatMs = ((b.duration / b.counts) * 1000) / (room.state.room.tempo || 1);
       // the audio clock first (making it can take a while): the bar starts when it is ready
       const audio = audioContext();
-      run = { start: performance.now(), beatMs, counts: b.counts, shown: 0, clicks: [] };
+      run = { start: performance.now(), beatMs, counts: b.counts, shown: 0, clicks: [], draws: room.debug.draws };
       tick(); // beat 1 now; then its click and the others', on the audio clock from the same start
       if (audio) {
         const t0 = audio.currentTime - (performance.now() - run.start) / 1000;
