@@ -95,7 +95,7 @@ export function drawStave(svg, layout) {
   for (const f of layout.frames) {
     const g = el('g', { class: 'frame', 'data-key-index': f.index });
     g.append(el('rect', { x: f.x0 + 2, y: top - space * 2.1, width: f.width - 4, height: bottom - top + space * 3.05, rx: 10, class: 'frame-hit' }));
-    g.append(el('text', { x: f.cx, y: top - space * 1.35, 'text-anchor': 'middle', class: 'frame-label' }, f.label));
+    g.append(el('text', { x: f.cx, y: top - space * 1.35, 'text-anchor': 'middle', class: 'frame-label', 'font-size': (space * 0.8).toFixed(1) }, f.label));
     g.append(el('line', { x1: f.cx, x2: f.cx, y1: top, y2: bottom, class: 'frame-centre' }));
     for (const s of f.signs) drawSign(g, s, space);
     for (const b of f.bends) {
@@ -108,7 +108,7 @@ export function drawStave(svg, layout) {
   layout.barLines.forEach((b, i) => {
     const last = i === layout.barLines.length - 1;
     parts.push(el('line', { x1: b.x, x2: b.x, y1: top, y2: bottom, class: last ? 'bar-line end' : 'bar-line' }));
-    if (b.bar !== null) parts.push(el('text', { x: b.x + 3, y: top - space * 2.25, class: 'bar-label' }, `bar ${b.bar}`));
+    if (b.bar !== null) parts.push(el('text', { x: b.x + 3, y: top - space * 2.25, class: 'bar-label', 'font-size': (space * 0.65).toFixed(1) }, `bar ${b.bar}`));
   });
   svg.replaceChildren(...parts);
 }

@@ -2,7 +2,7 @@
 // score in one strip, the current frame highlighted and kept in view as the room plays; tapping
 // a frame seeks there), the current pose in plain ballet words, and its score lines.
 import { keyAt, keysOf, scoreLines } from '../notation.js';
-import { drawStave, highlightFrame, layoutStave } from '../stave.js';
+import { STAVE, drawStave, highlightFrame, layoutStave } from '../stave.js';
 import { $ } from './dom.js';
 
 export function mountNotation(room) {
@@ -37,11 +37,26 @@ export function mountNotation(room) {
     $('notated').dataset.key = key ? String(k) : '';
   };
 
+  // the stave's size follows its box's height (taller on a large landscape tablet)
+  const scale = () => {
+    const h = $('stave-scroll').clientHeight;
+    const space = h ? Math.max(STAVE.space * 0.8, Math.min(STAVE.space * 1.6, Math.floor((h - 12) / 8))) : STAVE.space;
+    const k = space / STAVE.space;
+    return { space, frameWidth: Math.round(STAVE.frameWidth * k), margin: Math.round(STAVE.margin * k) };
+  };
+  let drawnSpace = 0;
   const rebuild = () => {
     keys = keysOf(room.state.notation, room.state.dancer);
-    drawStave($('stave'), layoutStave(keys));
+    const size = scale();
+    drawnSpace = size.space;
+    drawStave($('stave'), layoutStave(keys, size));
     showKey(keyAt(keys, room.state.shownTime));
   };
+  const resized = new ResizeObserver(() => {
+    if (room.state.notation && scale().space !== drawnSpace) rebuild();
+  });
+  resized.observe($('stave-scroll'));
+  room.aborted.signal.addEventListener('abort', () => resized.disconnect());
 
   const buildTabs = (h) => {
     const tabs = $('dancer-tabs');
