@@ -16,6 +16,7 @@
 #include <array>
 #include <cstddef>
 #include <cstdint>
+#include <memory>
 #include <optional>
 #include <span>
 #include <string>
@@ -66,13 +67,6 @@ struct MotionNote {
   score::SourcePos pos;
   double value = 0.0, limit = 0.0;
 };
-
-// The compiled data's layout is internal (engine/motion/compiled.hpp).
-namespace detail {
-struct Compiled;
-struct Segment;
-struct Phase;
-}  // namespace detail
 
 struct DancerTrack {
   std::string id, name;
@@ -125,25 +119,14 @@ class Motion {
   };
 
  private:
-  void pose_at(const DancerTrack& t, const detail::Compiled& c, const detail::Segment& seg,
-               const detail::Phase& ph, const rules::Effort& e, std::span<glm::quat> local,
-               glm::vec3& root) const;
+  struct Compiled;  // the runtime data, laid out in engine/motion/compiled.hpp
 
   Timing timing_;
   double duration_ = 0.0;
   std::vector<DancerTrack> dancers_;
-  std::vector<detail::Compiled> compiled_;  // per dancer
   std::vector<MotionNote> notes_;
   skeleton::Skeleton skeleton_;
-  skeleton::Limits limits_;
-  // per leg (Side order): hinge axis of the knee in the thigh's frame, bone offsets
-  std::array<glm::vec3, 2> knee_hinge_{};
-  std::array<glm::vec3, 2> hip_twist_axis_{};  // the hip's twist axis (turnout), thigh's parent
-  std::array<float, 2> leg_a_{}, leg_b_{};     // thigh and shank lengths, m
-  void compile_pair(const DancerTrack& t, detail::Compiled& c, const detail::Segment& g,
-                    const std::array<bool, 4>& has_via,
-                    const std::array<rules::KeyPose, 4>& via_pose, const rules::PoseSpec* sa,
-                    const rules::PoseSpec* sb) const;
+  std::shared_ptr<const Compiled> compiled_;  // immutable once compiled, shared by copies
 };
 
 }  // namespace engine::motion
