@@ -7,3 +7,7 @@ target_link_libraries(proto PUBLIC nlohmann_json::nlohmann_json)
 # Regenerates proto/vectors/ (run it from the repository root: proto_make_vectors proto/vectors).
 add_executable(proto_make_vectors tools/make_vectors.cpp)
 target_link_libraries(proto_make_vectors PRIVATE proto)
+
+# The rotation bytes must not depend on whether the target fuses multiply-adds; the packer
+# reads no errno (its square root is of a positive sum).
+set_source_files_properties(quat.cpp PROPERTIES COMPILE_OPTIONS "-ffp-contract=off;-fno-math-errno")

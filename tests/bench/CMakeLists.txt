@@ -3,6 +3,8 @@ add_executable(bench_score_parser score_parser_bench.cpp)
 target_link_libraries(bench_score_parser PRIVATE benchmark::benchmark engine_score)
 add_executable(bench_proto proto_bench.cpp)
 target_link_libraries(bench_proto PRIVATE benchmark::benchmark proto)
+# as proto/quat.cpp: the reference packer without fused multiply-adds
+set_source_files_properties(proto_bench.cpp PROPERTIES COMPILE_OPTIONS -ffp-contract=off)
 add_executable(bench_rules rules_bench.cpp)
 target_link_libraries(bench_rules PRIVATE benchmark::benchmark engine_rules)
 add_executable(bench_motion motion_bench.cpp)

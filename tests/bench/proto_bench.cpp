@@ -10,6 +10,7 @@
 
 #include "proto/frame.hpp"
 #include "proto/tools/examples.hpp"
+#include "tests/proto/quat_reference.hpp"
 
 namespace {
 
@@ -92,6 +93,34 @@ void BM_JsonEncode(benchmark::State& state) {  // for comparison: what JSON woul
   for (auto _ : state) benchmark::DoNotOptimize(as_json(room));
 }
 BENCHMARK(BM_JsonEncode)->Arg(1)->Arg(8);
+
+// One rotation packed: the packer (proto::pack_quat) and the defining algorithm it reproduces
+// byte for byte (tests/proto/quat_reference.hpp), over the same 4,096 random rotations.
+using Packed = std::span<std::uint8_t, proto::kPackedQuatSize>;
+using Packer = bool (*)(const proto::Quat&, Packed) noexcept;
+template <Packer Pack>
+void pack_rotations(benchmark::State& state) {
+  proto::examples::Rng rng{42};
+  std::vector<proto::Quat> qs(4096);
+  for (auto& q : qs) q = rng.quat();
+  std::vector<std::uint8_t> out(qs.size() * proto::kPackedQuatSize);
+  for (auto _ : state) {
+    std::uint8_t* p = out.data();
+    for (const auto& q : qs) {
+      Pack(q, Packed(p, proto::kPackedQuatSize));
+      p += proto::kPackedQuatSize;
+    }
+    benchmark::DoNotOptimize(out.data());
+    benchmark::ClobberMemory();
+  }
+  state.SetItemsProcessed(static_cast<std::int64_t>(state.iterations() * qs.size()));
+}
+void BM_PackQuat(benchmark::State& state) { pack_rotations<proto::pack_quat>(state); }
+void BM_PackQuatReference(benchmark::State& state) {
+  pack_rotations<proto::reference::pack_quat>(state);
+}
+BENCHMARK(BM_PackQuat);
+BENCHMARK(BM_PackQuatReference);
 
 }  // namespace
 

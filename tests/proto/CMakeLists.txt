@@ -12,3 +12,6 @@ if(NODE_EXECUTABLE)
 else()
   message(WARNING "node not found: the proto_js test is not registered")
 endif()
+
+# The defining packer (quat_reference.hpp) is compiled as proto/quat.cpp is: no fused multiply-adds.
+set_source_files_properties(quat_test.cpp PROPERTIES COMPILE_OPTIONS -ffp-contract=off)

@@ -1,15 +1,24 @@
 // proto/quat.hpp: smallest-three packing of one rotation.
 #include "proto/quat.hpp"
 
+#include <algorithm>
 #include <array>
+#include <bit>
 #include <cmath>
 #include <cstdint>
 #include <iostream>
+#include <filesystem>
+#include <fstream>
 #include <limits>
+#include <vector>
+
+#include <nlohmann/json.hpp>
 
 #include <gtest/gtest.h>
 
+#include "proto/frame.hpp"
 #include "proto/tools/examples.hpp"
+#include "tests/proto/quat_reference.hpp"
 
 namespace {
 
@@ -248,4 +257,125 @@ TEST(Quat, RepackingADecodedQuaternionIsStable) {
   EXPECT_GT(checked, 19000);
 }
 
+// ---- pack_quat gives the bytes of the defining algorithm (tests/proto/quat_reference.hpp) ----
+
+// Both packers' bytes and results for q; the packer must write all six bytes.
+void expect_same_bytes(const Quat& q) {
+  Packed fast{0xAA, 0xAA, 0xAA, 0xAA, 0xAA, 0xAA}, ref{0x55, 0x55, 0x55, 0x55, 0x55, 0x55};
+  const bool ok_fast = proto::pack_quat(q, fast);
+  const bool ok_ref = proto::reference::pack_quat(q, ref);
+  ASSERT_EQ(ok_fast, ok_ref) << q[0] << " " << q[1] << " " << q[2] << " " << q[3];
+  ASSERT_EQ(fast, ref) << std::hexfloat << q[0] << " " << q[1] << " " << q[2] << " " << q[3];
+}
+
+// Every rotation of every frame vector (their JSON inputs, as the vectors were made from them),
+// and the rotation's six bytes in the vector's .bin.
+TEST(QuatIdentity, FrameVectorsGiveTheirBytes) {
+  namespace fs = std::filesystem;
+  const fs::path dir = "proto/vectors";
+  std::ifstream index_file(dir / "index.json");
+  ASSERT_TRUE(index_file) << "tests run from the repository root";
+  const auto index = nlohmann::json::parse(index_file);
+  std::size_t checked = 0;
+  for (const auto& n : index.at("frames")) {
+    const std::string name = n.get<std::string>();
+    std::ifstream jf(dir / (name + ".json"));
+    const auto spec = nlohmann::json::parse(jf);
+    if (!spec.at("valid").get<bool>()) continue;
+    std::ifstream bf(dir / (name + ".bin"), std::ios::binary);
+    const std::vector<std::uint8_t> bin((std::istreambuf_iterator<char>(bf)),
+                                        std::istreambuf_iterator<char>());
+    const std::size_t joints = spec.at("joint_count").get<std::size_t>();
+    std::size_t d = 0;
+    for (const auto& dancer : spec.at("frame").at("dancers")) {
+      std::size_t j = 0;
+      for (const auto& r : dancer.at("rotations")) {
+        const Quat q{r.at(0).get<float>(), r.at(1).get<float>(), r.at(2).get<float>(),
+                     r.at(3).get<float>()};
+        expect_same_bytes(q);
+        const std::size_t at = proto::kFrameHeaderSize +
+                               d * (proto::kDancerHeaderSize + joints * proto::kPackedQuatSize) +
+                               proto::kDancerHeaderSize + j * proto::kPackedQuatSize;
+        ASSERT_LE(at + proto::kPackedQuatSize, bin.size()) << name;
+        const Packed expected{bin[at], bin[at + 1], bin[at + 2], bin[at + 3], bin[at + 4],
+                              bin[at + 5]};
+        EXPECT_EQ(pack(q), expected) << name << " dancer " << d << " joint " << j;
+        ++j;
+        ++checked;
+      }
+      ++d;
+    }
+  }
+  EXPECT_GT(checked, 1000u);
+}
+
+// One million uniform unit rotations, each also negated, scaled and rounded to few bits.
+TEST(QuatIdentity, MillionRandomRotations) {
+  proto::examples::Rng rng{18};
+  for (int i = 0; i < 1000000; ++i) {
+    const Quat q = rng.quat();
+    expect_same_bytes(q);
+    expect_same_bytes({-q[0], -q[1], -q[2], -q[3]});
+    if (i % 8 == 0) {
+      // non-unit inputs (the packer normalizes) and coarse components (exact ties, exact codes)
+      const float s = std::ldexp(1.0f, static_cast<int>(rng.next() % 200) - 100) * 1.37f;
+      expect_same_bytes({q[0] * s, q[1] * s, q[2] * s, q[3] * s});
+      Quat c{};
+      for (int k = 0; k < 4; ++k) c[k] = std::round(q[k] * 64.0f) / 64.0f;
+      expect_same_bytes(c);
+    }
+    if (::testing::Test::HasFatalFailure()) return;
+  }
+}
+
+// The edges: signed zeros, exact ties for the largest (two, three, four ways), near-equal
+// largest components one float step apart, the quantization range's ends and its half-steps,
+// denormals and huge magnitudes, and the refused inputs.
+TEST(QuatIdentity, EdgeCases) {
+  const float h = std::sqrt(0.5f);
+  const float inf = std::numeric_limits<float>::infinity();
+  const float nan = std::numeric_limits<float>::quiet_NaN();
+  const float tiny = std::numeric_limits<float>::denorm_min();
+  const float big = std::numeric_limits<float>::max();
+  std::vector<float> values = {0.0f, -0.0f, 0.5f, -0.5f, h, -h, 1.0f, -1.0f, tiny, -tiny,
+                               big, -big, 1e-20f, 0.25f, 0.75f, std::nextafter(h, 1.0f),
+                               std::nextafter(h, 0.0f), std::nextafter(0.5f, 1.0f),
+                               std::nextafter(0.5f, 0.0f), inf, -inf, nan};
+  // components whose scaled value lands next to a half code step (the rounding's ties)
+  for (int code : {0, 1, 2, 16382, 16383, 16384, 32765, 32766}) {
+    const double x = (static_cast<double>(code) - 16383.0 + 0.5) /
+                     (16383.0 * 1.4142135623730950488);
+    float f = std::nextafter(static_cast<float>(x), -1.0f);
+    for (int k = 0; k < 3; ++k, f = std::nextafter(f, 1.0f)) values.push_back(f);
+  }
+  std::size_t n = 0;
+  for (float a : values)
+    for (float b : values)
+      for (float c : values)
+        for (float d : {0.0f, -0.0f, 0.5f, h, -h, 1.0f, std::nextafter(h, 1.0f), tiny, nan}) {
+          // every placement of the fourth value
+          expect_same_bytes({a, b, c, d});
+          expect_same_bytes({d, a, b, c});
+          expect_same_bytes({a, d, b, c});
+          expect_same_bytes({a, b, d, c});
+          n += 4;
+          if (::testing::Test::HasFatalFailure()) return;
+        }
+  EXPECT_GT(n, 100000u);
+  // near-equal largest components: one to four float steps apart, every pair of places
+  proto::examples::Rng rng{19};
+  for (int i = 0; i < 100000; ++i) {
+    Quat q = rng.quat();
+    const int x = static_cast<int>(rng.next() % 4);
+    const int y = (x + 1 + static_cast<int>(rng.next() % 3)) % 4;
+    float m = std::max(std::fabs(q[x]), std::fabs(q[y]));
+    for (int s = static_cast<int>(rng.next() % 5); s > 0; --s) m = std::nextafter(m, 0.0f);
+    q[x] = std::copysign(std::max(std::fabs(q[x]), std::fabs(q[y])), q[x]);
+    q[y] = std::copysign(m, (rng.next() & 1) ? 1.0f : -1.0f);
+    expect_same_bytes(q);
+    if (::testing::Test::HasFatalFailure()) return;
+  }
+}
+
 }  // namespace
+
