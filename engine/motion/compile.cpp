@@ -110,7 +110,7 @@ Motion Motion::compile(const score::Score& s, const rules::Solver& solver) {
       g.hips0 = A.hips_r;
       g.hips1 = B.hips_r;
       g.yaw0 = A.yaw;
-      const float dir = sb.turn_dir == score::Side::left ? 1.0f : -1.0f;
+      const float dir = sb.turn_dir == Side::left ? 1.0f : -1.0f;
       g.yaw_delta =
           wrap_pi(B.yaw - A.yaw) + dir * static_cast<float>(sb.turns) * 2.0f * curves::kPi;
       ti.turns = sb.turns;

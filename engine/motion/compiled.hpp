@@ -20,7 +20,7 @@
 namespace engine::motion::detail {
 
 // ---- tolerances (named once; metres unless the name says otherwise) ----
-inline constexpr float kOnFloorTol = 0.01f;       // a solved foot this close to the floor bears weight
+inline constexpr float kOnFloorTol = 0.01f;       // a solved foot this near the floor bears weight
 inline constexpr float kBelowFloorTol = 1e-4f;    // a free foot this far below the floor is raised
 inline constexpr float kReachMargin = 1e-5f;      // fraction of the leg's reach kept in hand
 inline constexpr float kMinChain = 1e-4f;         // two-bone: ends closer than |a - b| + this

@@ -142,6 +142,11 @@ struct SlerpArc {
   bool constant = false;  // q0 == q1: nothing to interpolate
 };
 
+// ---- tolerances ----
+inline constexpr float kLinearArc = 1e-4f;      // radians: a shorter arc is blended linearly
+inline constexpr float kTinyRotation2 = 1e-16f;  // rad^2: exp() below this is first order
+inline constexpr float kTinyLog = 1e-9f;         // |xyz| of a quaternion below this: log is 2 xyz
+
 inline SlerpArc make_arc(const glm::quat& q0, const glm::quat& q1) {
   SlerpArc a;
   if (q0 == q1) {
@@ -155,7 +160,7 @@ inline SlerpArc make_arc(const glm::quat& q0, const glm::quat& q1) {
   }
   d = std::min(d, 1.0f);
   a.theta = std::acos(d);
-  if (a.theta > 1e-4f) a.inv_sin = 1.0f / sin_half_pi(a.theta);
+  if (a.theta > kLinearArc) a.inv_sin = 1.0f / sin_half_pi(a.theta);
   return a;
 }
 
@@ -179,7 +184,7 @@ inline glm::quat eval_arc(const SlerpArc& a, const glm::quat& q0, const glm::qua
 // exp of a rotation vector (axis * angle, radians): the quaternion of that rotation.
 inline glm::quat rotation_exp(const glm::vec3& v) {
   const float l2 = v.x * v.x + v.y * v.y + v.z * v.z;
-  if (l2 < 1e-16f) return glm::quat(1.0f, 0.5f * v.x, 0.5f * v.y, 0.5f * v.z);
+  if (l2 < kTinyRotation2) return glm::quat(1.0f, 0.5f * v.x, 0.5f * v.y, 0.5f * v.z);
   const float l = std::sqrt(l2);
   float s, c;
   sincos(0.5f * l, s, c);
@@ -192,7 +197,7 @@ inline glm::vec3 rotation_log(glm::quat q) {
   if (q.w < 0.0f) q = -q;
   const glm::vec3 v(q.x, q.y, q.z);
   const float s = std::sqrt(v.x * v.x + v.y * v.y + v.z * v.z);
-  if (s < 1e-9f) return 2.0f * v;
+  if (s < kTinyLog) return 2.0f * v;
   const float angle = 2.0f * std::atan2(s, q.w);
   return v * (angle / s);
 }

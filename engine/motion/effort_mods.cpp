@@ -47,7 +47,7 @@ void effort_mods(const skeleton::Skeleton& sk, const Segment& g, const rules::Wo
   std::array<float, 2> hand_travel{};
   std::array<float, 2> hand_rise{};
   for (int k = 0; k < 2; ++k) {
-    const skeleton::Side side = k == 0 ? skeleton::Side::right : skeleton::Side::left;
+    const Side side = k == 0 ? Side::right : Side::left;
     const auto aj = skeleton::arm(side);
     const std::size_t up = I(aj.upper), hand = I(aj.hand);
     // travel of the wrist relative to the chest (the arm's own movement)

@@ -81,8 +81,9 @@ void compile_pair(const Rig& rig, const DancerTrack& t, Track& c, const Segment&
   }
 
   // the Effort modulations about the plain path, fitted into the limits
-  const PlainPath path{plain_world(rig, view(t, c), g, 0.5f), plain_world(rig, view(t, c), g, 0.45f),
-                       plain_world(rig, view(t, c), g, 0.55f)};
+  const TrackView tv = view(t, c);
+  const PlainPath path{plain_world(rig, tv, g, 0.5f), plain_world(rig, tv, g, 0.45f),
+                       plain_world(rig, tv, g, 0.55f)};
   const rules::WorldPose wa = rules::world_pose(rig.skeleton, ka);
   const rules::WorldPose wb = rules::world_pose(rig.skeleton, kb);
   effort_mods(rig.skeleton, g, wa, wb, path, sa, sb, mods);

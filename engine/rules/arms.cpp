@@ -54,15 +54,13 @@ void solve_arm(Ctx& c, Side s, float widen, glm::vec3* wrist_out) {
   const glm::vec3 outward = body * (sx * kLeft);
 
   if (e.hand_contact != score::HandContact::none) {
-    // on the hip: the wrist at the side of the waist, elbow out to the side
-    glm::vec3 off;
-    if (e.hand_contact == score::HandContact::on_hip) {
-      off = glm::vec3(sx * 0.13f, c.m.stave[3] - 0.03f, 0.0f) - c_rel;
-    } else {
-      off = glm::vec3(sx * 0.06f, c_rest.y + 0.02f, 0.09f) - c_rel;
-    }
+    // on the hip (the wrist at the side of the waist) or the shoulder, the elbow out to the side
+    const bool hip = e.hand_contact == score::HandContact::on_hip;
+    const HandContactPlace& place = hip ? pr.hand_on_hip : pr.hand_on_shoulder;
+    const float ref_y = hip ? c.m.stave[3] : c_rest.y;
+    const glm::vec3 off = glm::vec3(sx * place.out, ref_y + place.up, place.front) - c_rel;
     wrist = shoulder + body * off;
-    bend_dir = outward - 0.3f * (body * kFront);
+    bend_dir = outward - pr.hand_contact_elbow_back * (body * kFront);
     two_bone(shoulder, wrist, am.upper, am.lower, bend_dir, elbow);
   } else if (e.bend) {
     glm::vec3 off;

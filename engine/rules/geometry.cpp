@@ -52,7 +52,7 @@ glm::quat yaw(float deg) { return axis_angle(kUp, deg * kDeg); }
 
 glm::quat yaw_to(const glm::vec3& dir) {
   const float dz = dir.z, dx = dir.x;
-  if (dz < -0.9999f) return glm::quat(0, 0, 1, 0);
+  if (dz < kBackwardDot) return glm::quat(0, 0, 1, 0);
   return glm::normalize(glm::quat(1.0f + dz, 0.0f, dx, 0.0f));
 }
 

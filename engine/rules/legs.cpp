@@ -304,7 +304,7 @@ float separate_legs(Ctx& c, FootPlans& plans) {
     const float knee_y = 0.5f * (w.leg[0][1].y + w.leg[1][1].y);
     const float ankle_y = 0.5f * (w.leg[0][2].y + w.leg[1][2].y);
     const float gain = (hip_y - ankle_y) / std::max(0.05f, hip_y - knee_y);
-    const float step = 0.5f * (overlap * gain) + 0.5e-3f;  // each foot moves half
+    const float step = 0.5f * (overlap * gain) + kOverlapStep;  // each foot moves half
     const glm::vec3 fwd = w.F * kFront;
     const int front = glm::dot(plans[0].anchor - plans[1].anchor, fwd) >= 0.0f ? 0 : 1;
     plans[front].anchor += fwd * step;

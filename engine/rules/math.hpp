@@ -15,9 +15,14 @@ namespace engine::rules::detail {
 inline constexpr float kPi = 3.14159265358979323846f;
 inline constexpr float kDeg = kPi / 180.0f;
 
+// ---- tolerances of the helpers below ----
+inline constexpr float kMinLength = 1e-7f;        // a vector shorter than this has no direction
+inline constexpr float kOppositeDot = -0.99999f;  // unit vectors this opposite: a half turn
+inline constexpr float kDegenerate2 = 1e-12f;     // a squared length below this: a point
+
 inline glm::vec3 safe_normalize(const glm::vec3& v, const glm::vec3& fallback) {
   const float l = glm::length(v);
-  return l > 1e-7f ? v / l : fallback;
+  return l > kMinLength ? v / l : fallback;
 }
 
 // Component of v perpendicular to the unit vector axis, normalized (fallback if parallel).
@@ -52,7 +57,7 @@ inline glm::quat axis_angle(const glm::vec3& axis, float radians) {
 // Shortest rotation taking unit vector a to unit vector b.
 inline glm::quat shortest_arc(const glm::vec3& a, const glm::vec3& b) {
   const float d = glm::dot(a, b);
-  if (d < -0.99999f) return glm::angleAxis(kPi, any_perpendicular(a));
+  if (d < kOppositeDot) return glm::angleAxis(kPi, any_perpendicular(a));
   const glm::vec3 axis = glm::cross(a, b);
   return glm::normalize(glm::quat(1.0f + d, axis.x, axis.y, axis.z));
 }
@@ -76,14 +81,14 @@ inline float segment_distance(const glm::vec3& p0, const glm::vec3& p1, const gl
   const float a = glm::dot(d1, d1), e = glm::dot(d2, d2), f = glm::dot(d2, r);
   const float c = glm::dot(d1, r), b = glm::dot(d1, d2);
   const float denom = a * e - b * b;
-  s = denom > 1e-12f ? std::clamp((b * f - c * e) / denom, 0.0f, 1.0f) : 0.0f;
-  t = e > 1e-12f ? (b * s + f) / e : 0.0f;
+  s = denom > kDegenerate2 ? std::clamp((b * f - c * e) / denom, 0.0f, 1.0f) : 0.0f;
+  t = e > kDegenerate2 ? (b * s + f) / e : 0.0f;
   if (t < 0.0f) {
     t = 0.0f;
-    s = a > 1e-12f ? std::clamp(-c / a, 0.0f, 1.0f) : 0.0f;
+    s = a > kDegenerate2 ? std::clamp(-c / a, 0.0f, 1.0f) : 0.0f;
   } else if (t > 1.0f) {
     t = 1.0f;
-    s = a > 1e-12f ? std::clamp((b - c) / a, 0.0f, 1.0f) : 0.0f;
+    s = a > kDegenerate2 ? std::clamp((b - c) / a, 0.0f, 1.0f) : 0.0f;
   }
   return glm::length((p0 + d1 * s) - (q0 + d2 * t));
 }

@@ -34,6 +34,12 @@ struct HandShape {
   float thumb_opposition = 0.0f, thumb_proximal = 0.0f, thumb_distal = 0.0f;
 };
 
+// Where a hand in contact puts its wrist (metres, in the body's frame, on the side of the hand):
+// outward from the centre line, up from a reference height, forward.
+struct HandContactPlace {
+  float out = 0.0f, up = 0.0f, front = 0.0f;
+};
+
 struct Preset {
   score::Style style{};
   std::string_view name;
@@ -62,6 +68,9 @@ struct Preset {
   float pointed_toes_deg = 15.0f;
   float min_hand_gap_m = 0.05f;         // fingertips apart in fifth (seed §5.3 g)
   HandShape hand;
+  HandContactPlace hand_on_hip{0.13f, -0.03f, 0.0f};       // up from the waist (stave height 3)
+  HandContactPlace hand_on_shoulder{0.06f, 0.02f, 0.09f};  // up from the shoulder's rest height
+  float hand_contact_elbow_back = 0.3f;  // the elbow of a hand in contact: out, this much back
   // ArmPosition -> (the side arm, the other arm) when `side` is right; mirrored for left.
   // Symmetric positions use the same target for both.
   std::array<std::array<ArmTarget, 2>, 12> arms{};

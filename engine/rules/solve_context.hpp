@@ -49,6 +49,8 @@ inline constexpr float kElbowSideTol = 1e-3f;       // lateral part of the elbow
 inline constexpr float kClampWarnDeg = 0.5f;        // a joint clamp reported from this excess
 inline constexpr float kFloorTol = 1e-3f;           // below the floor by this: corrected
 inline constexpr float kOverlapTol = 1e-3f;         // legs' capsules overlap left: corrected
+inline constexpr float kOverlapStep = 0.5e-3f;      // each overlap correction moves this further
+inline constexpr float kBackwardDot = -0.9999f;     // a direction this far back: a half turn
 
 // ---- retiré (legs.cpp) ----
 inline constexpr double kRetireLowH = 1.7, kRetireHighH = 2.6;  // the foot's stave height band

@@ -15,6 +15,8 @@
 #include <variant>
 #include <vector>
 
+#include "engine/common/side.hpp"
+
 namespace engine::score {
 
 struct SourcePos {
@@ -24,7 +26,7 @@ struct SourcePos {
 };
 
 enum class Style : std::uint8_t { cecchetti, vaganova, rad };
-enum class Side : std::uint8_t { right, left };  // always the dancer's own side
+using engine::Side;  // always the dancer's own side (engine/common/side.hpp)
 enum class Depth : std::uint8_t { front, level, behind };
 
 enum class Extremity : std::uint8_t { right_hand, left_hand, right_foot, left_foot };

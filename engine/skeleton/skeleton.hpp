@@ -21,6 +21,8 @@
 #include <glm/gtc/quaternion.hpp>
 #include <glm/vec3.hpp>
 
+#include "engine/common/side.hpp"
+
 namespace engine::skeleton {
 
 // Parents precede children. The order is part of the wire format (proto/): append only.
@@ -92,7 +94,7 @@ std::int8_t parent(JointId j);
 JointId mirror(JointId j);
 bool is_finger(JointId j);
 
-enum class Side : std::uint8_t { right, left };
+using engine::Side;  // engine/common/side.hpp
 
 // Named joints of one limb, for the rules.
 struct ArmJoints {

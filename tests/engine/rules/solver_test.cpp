@@ -617,5 +617,42 @@ TEST(Presets, VaganovaAndRadDifferFromCecchetti) {
   EXPECT_GT(P(vf, J::leftHand).z, 0.3f);
 }
 
+// A hand in contact goes where the preset puts it (Preset::hand_on_hip, hand_on_shoulder; the
+// body's frame, from the shoulder's rest place): on the hip to the millimetre, on the shoulder
+// within the arm's limits (the bent elbow's limit leaves the wrist about 2-3 cm short).
+TEST(HandContact, TheWristGoesWhereThePresetPutsIt) {
+  const Preset& pr = preset(score::Style::cecchetti);
+  const auto sk = skeleton::default_dancer();
+  const auto rest = skeleton::rest_positions(sk);
+  const skeleton::Measures m = skeleton::measure(sk);
+  struct Case {
+    const char* line;
+    skeleton::Side side;
+    const HandContactPlace& place;
+    bool hip;
+    float tol;
+  };
+  const Case cases[] = {
+      {"  right-hand 3 0.4 level on-hip\n", skeleton::Side::right, pr.hand_on_hip, true, 0.005f},
+      {"  left-hand 3 0.4 level on-hip\n", skeleton::Side::left, pr.hand_on_hip, true, 0.005f},
+      {"  right-hand 4 0.1 front on-shoulder\n", skeleton::Side::right, pr.hand_on_shoulder,
+       false, 0.03f}};
+  for (const Case& c : cases) {
+    SCOPED_TRACE(c.line);
+    const Solved s = one(c.line);
+    ASSERT_EQ(s.world.size(), 1u);
+    const WorldPose& w = s.world[0];
+    const auto a = skeleton::arm(c.side);
+    const float sx = c.side == skeleton::Side::left ? 1.0f : -1.0f;
+    const glm::vec3 r = rest[I(a.upper)];
+    const glm::vec3 want(sx * c.place.out - r.x, (c.hip ? m.stave[3] : r.y) + c.place.up - r.y,
+                         c.place.front);
+    const glm::vec3 got = glm::conjugate(w.rot[I(J::chest)]) * (P(w, a.hand) - P(w, a.upper));
+    EXPECT_NEAR(got.x, want.x, c.tol);
+    EXPECT_NEAR(got.y, want.y, c.tol);
+    EXPECT_NEAR(got.z, want.z, c.tol);
+  }
+}
+
 }  // namespace
 }  // namespace engine::rules
