@@ -766,6 +766,24 @@ TEST(Sample, HoldsBeforeTheFirstAndAfterTheLastKey) {
   }
 }
 
+// A copy (and a moved-to Motion) samples exactly as the original, after the original is gone:
+// the compiled data a copy shares is owned, not borrowed.
+TEST(Sample, CopiesSampleAsTheOriginalOutlivingIt) {
+  auto original = std::make_unique<Motion>(*klass().motion);
+  const Motion copy = *original;
+  Motion moved = std::move(*original);
+  original.reset();
+  const Motion& m = *klass().motion;
+  for (double t = 0.05; t < m.duration(); t += 0.37) {
+    const Pose want = sample(m, t, effort(-1, 1, -1));
+    for (const Motion* other : {&copy, static_cast<const Motion*>(&moved)}) {
+      const Pose got = sample(*other, t, effort(-1, 1, -1));
+      ASSERT_EQ(got.local, want.local) << t;
+      ASSERT_EQ(got.root, want.root) << t;
+    }
+  }
+}
+
 // Repeated poses are solved once, but each keeps its own warnings' lines.
 TEST(Compile, RepeatedPosesKeepTheirOwnWarningLines) {
   const std::string text = kHeader + R"(bar 1
