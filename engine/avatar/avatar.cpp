@@ -725,23 +725,7 @@ struct Body {
       tube(b, t);
     }
     // Fingers and thumb: one tube per finger through its three phalanges.
-    const std::array<std::array<J, 3>, 5> fingers = {{
-        {left ? J::leftThumbMetacarpal : J::rightThumbMetacarpal,
-         left ? J::leftThumbProximal : J::rightThumbProximal,
-         left ? J::leftThumbDistal : J::rightThumbDistal},
-        {left ? J::leftIndexProximal : J::rightIndexProximal,
-         left ? J::leftIndexIntermediate : J::rightIndexIntermediate,
-         left ? J::leftIndexDistal : J::rightIndexDistal},
-        {left ? J::leftMiddleProximal : J::rightMiddleProximal,
-         left ? J::leftMiddleIntermediate : J::rightMiddleIntermediate,
-         left ? J::leftMiddleDistal : J::rightMiddleDistal},
-        {left ? J::leftRingProximal : J::rightRingProximal,
-         left ? J::leftRingIntermediate : J::rightRingIntermediate,
-         left ? J::leftRingDistal : J::rightRingDistal},
-        {left ? J::leftLittleProximal : J::rightLittleProximal,
-         left ? J::leftLittleIntermediate : J::rightLittleIntermediate,
-         left ? J::leftLittleDistal : J::rightLittleDistal},
-    }};
+    const skeleton::FingerChains fingers = skeleton::finger_chains(side);
     const float radius[5] = {0.0125f, 0.0088f, 0.0091f, 0.0086f, 0.0076f};
     for (int f = 0; f < 5; ++f) {
       const auto& ph = fingers[f];

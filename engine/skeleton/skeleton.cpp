@@ -97,6 +97,18 @@ std::int8_t parent(JointId j) { return kJoints[index(j)].parent; }
 JointId mirror(JointId j) { return kJoints[index(j)].mirror; }
 bool is_finger(JointId j) { return index(j) >= index(J::leftThumbMetacarpal); }
 
+FingerChains finger_chains(Side s) {
+  // the enum lists each hand's digits in this order, three joints each
+  static_assert(index(J::leftLittleDistal) - index(J::leftThumbMetacarpal) == 14);
+  static_assert(index(J::rightLittleDistal) - index(J::rightThumbMetacarpal) == 14);
+  static_assert(index(J::leftMiddleIntermediate) == index(J::leftThumbMetacarpal) + 7);
+  const std::size_t first = index(s == Side::left ? J::leftThumbMetacarpal : J::rightThumbMetacarpal);
+  FingerChains c{};
+  for (std::size_t f = 0; f < 5; ++f)
+    for (std::size_t k = 0; k < 3; ++k) c[f][k] = static_cast<JointId>(first + 3 * f + k);
+  return c;
+}
+
 ArmJoints arm(Side s) {
   return s == Side::left
              ? ArmJoints{J::leftShoulder, J::leftUpperArm, J::leftLowerArm, J::leftHand}
@@ -148,20 +160,8 @@ Skeleton default_dancer() {
     set(hand, sx * 0.240f, 0.0f, 0.0f);           // forearm 0.24 m
 
     // Hand in T-pose: palm down (-Y), thumb forward (+Z). Wrist to middle tip 0.18 m.
-    const J fingers[4][3] = {
-        {left ? J::leftIndexProximal : J::rightIndexProximal,
-         left ? J::leftIndexIntermediate : J::rightIndexIntermediate,
-         left ? J::leftIndexDistal : J::rightIndexDistal},
-        {left ? J::leftMiddleProximal : J::rightMiddleProximal,
-         left ? J::leftMiddleIntermediate : J::rightMiddleIntermediate,
-         left ? J::leftMiddleDistal : J::rightMiddleDistal},
-        {left ? J::leftRingProximal : J::rightRingProximal,
-         left ? J::leftRingIntermediate : J::rightRingIntermediate,
-         left ? J::leftRingDistal : J::rightRingDistal},
-        {left ? J::leftLittleProximal : J::rightLittleProximal,
-         left ? J::leftLittleIntermediate : J::rightLittleIntermediate,
-         left ? J::leftLittleDistal : J::rightLittleDistal},
-    };
+    const FingerChains chains = finger_chains(left ? Side::left : Side::right);
+    const auto* fingers = chains.data() + 1;  // index to little
     // metacarpal length (wrist to knuckle), across-palm z, phalanx lengths
     const float meta[4] = {0.088f, 0.090f, 0.085f, 0.078f};
     const float across[4] = {0.028f, 0.009f, -0.010f, -0.027f};

@@ -96,6 +96,11 @@ bool is_finger(JointId j);
 
 using engine::Side;  // engine/common/side.hpp
 
+// One hand's digits from the wrist outwards: thumb (metacarpal, proximal, distal), then index,
+// middle, ring and little (proximal, intermediate, distal).
+using FingerChains = std::array<std::array<JointId, 3>, 5>;
+FingerChains finger_chains(Side s);
+
 // Named joints of one limb, for the rules.
 struct ArmJoints {
   JointId shoulder, upper, lower, hand;

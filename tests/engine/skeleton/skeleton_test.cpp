@@ -137,5 +137,25 @@ TEST(Skeleton, FeetStandOnTheFloor) {
   }
 }
 
+TEST(Skeleton, FingerChainsRunFromTheWristOutwards) {
+  for (Side side : {Side::left, Side::right}) {
+    const FingerChains c = finger_chains(side);
+    const JointId hand = arm(side).hand;
+    std::set<JointId> seen;
+    for (const auto& chain : c) {
+      EXPECT_EQ(parent(chain[0]), static_cast<std::int8_t>(index(hand))) << name(chain[0]);
+      for (std::size_t k = 1; k < 3; ++k)
+        EXPECT_EQ(parent(chain[k]), static_cast<std::int8_t>(index(chain[k - 1]))) << name(chain[k]);
+      for (JointId j : chain) {
+        EXPECT_TRUE(is_finger(j));
+        seen.insert(j);
+      }
+    }
+    EXPECT_EQ(seen.size(), 15u);  // every digit joint of the hand once
+    EXPECT_EQ(name(c[0][0]), side == Side::left ? "leftThumbMetacarpal" : "rightThumbMetacarpal");
+    EXPECT_EQ(name(c[4][2]), side == Side::left ? "leftLittleDistal" : "rightLittleDistal");
+  }
+}
+
 }  // namespace
 }  // namespace engine::skeleton
