@@ -4,8 +4,10 @@
 #               + UBSan and ThreadSanitizer builds, the service's black-box tests included; a
 #               short fuzz run)
 # Other targets: build, asan, tsan, fuzz (long libFuzzer run), fuzz-smoke, bench, load (the
-# capacity run, ~25 min: tests/load/capacity.mjs), poses (every key pose of every bundled score
-# rendered from the front and the side into build/artifacts/poses, ~10 min), clean.
+# capacity run, ~25 min: tests/load/capacity.mjs), poses (every key pose of every bundled score and
+# of the canonical positions, tests/viewer/canonical/,
+# rendered from the front and the side into build/artifacts/poses, ~10 min), rehearsal (the page's
+# Chromium checks at all five tablet sizes), test-blender (optional), clean.
 
 JOBS        ?= $(shell nproc)
 BUILD       ?= build
@@ -15,7 +17,7 @@ TSAN_BUILD  ?= build-tsan
 FUZZ_SECONDS ?= 600
 CMAKE_GEN   := -G Ninja
 
-.PHONY: all setup build asan tsan poses test test-plain test-asan test-tsan test-blender fuzz fuzz-smoke bench load run clean
+.PHONY: all setup build asan tsan poses rehearsal test test-plain test-asan test-tsan test-blender fuzz fuzz-smoke bench load run clean
 
 all: build
 
@@ -42,7 +44,7 @@ $(TSAN_BUILD)/build.ninja: CMakeLists.txt
 	cmake -S . -B $(TSAN_BUILD) $(CMAKE_GEN) -DCMAKE_BUILD_TYPE=RelWithDebInfo -DARABESQUE_TSAN=ON \
 	  -DARABESQUE_BENCH=OFF
 
-TSAN_TARGETS := arabesque server_api_test server_ws_test server_hardening_test server_store_test \
+TSAN_TARGETS := arabesque server_api_test server_tools_api_test server_ws_test server_hardening_test server_store_test \
   server_io_pool_test
 
 tsan: setup $(TSAN_BUILD)/build.ninja
@@ -77,6 +79,11 @@ test-blender: build
 	$(BUILD)/server/arabesque export tests/engine/exports/data/duet.bmn -o $(BLENDER_WORK)/D.bvh --fps 24 --dancer D
 	blender -b --factory-startup --python-exit-code 1 --python tests/blender/import_exports.py -- \
 	  $(BLENDER_WORK)/duet.glb 24 A=$(BLENDER_WORK)/A.bvh D=$(BLENDER_WORK)/D.bvh
+
+# The rehearsal page's Chromium checks at all five tablet sizes (ctest runs two of them).
+rehearsal: build
+	ARABESQUE_BIN=$(BUILD)/server/arabesque ARABESQUE_REHEARSAL_ARTIFACTS=$(BUILD)/artifacts/rehearsal \
+	  node --test tests/viewer/rehearsal.test.mjs
 
 test-asan: asan
 	ARABESQUE_SANITIZED=1 ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 \

@@ -46,3 +46,12 @@ export async function startStudio({ bundled = join(repo, 'scores') } = {}) {
   }
   return studio;
 }
+
+/** A room on the score `scoreId` of the service at `base`; its id. */
+export async function createRoom(base, scoreId) {
+  const r = await fetch(`${base}/api/rooms`, {
+    method: 'POST', headers: { 'content-type': 'application/json' }, body: JSON.stringify({ score_id: scoreId }),
+  });
+  if (r.status !== 201) throw new Error(`room on ${scoreId}: ${r.status} ${await r.text()}`);
+  return (await r.json()).id;
+}

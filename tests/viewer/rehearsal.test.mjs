@@ -16,10 +16,16 @@ import assert from 'node:assert/strict';
 import { mkdirSync, readFileSync } from 'node:fs';
 import { join } from 'node:path';
 
-import { repo, startStudio } from './harness.mjs';
+import { createRoom, repo, startStudio } from './harness.mjs';
 
 const artifacts = process.env.ARABESQUE_REHEARSAL_ARTIFACTS || join(repo, 'build', 'artifacts', 'rehearsal');
-const SIZES = [[1024, 768], [768, 1024], [810, 1080], [834, 1194], [1366, 1024]];
+// The tablet sizes of the layout and framing checks; $ARABESQUE_REHEARSAL_SIZES (e.g.
+// "1024x768,768x1024") picks some of them (ctest: one landscape and one portrait; `make rehearsal`
+// all five).
+const ALL_SIZES = [[1024, 768], [768, 1024], [810, 1080], [834, 1194], [1366, 1024]];
+const SIZES = process.env.ARABESQUE_REHEARSAL_SIZES
+  ? process.env.ARABESQUE_REHEARSAL_SIZES.split(',').map((s) => s.split('x').map(Number))
+  : ALL_SIZES;
 
 const DUET = `bmn 1
 title "Two dancers side by side"
@@ -77,13 +83,7 @@ after(async () => {
   if (studio) await studio.stop();
 });
 
-async function newRoom(scoreId) {
-  const r = await fetch(`${server.base}/api/rooms`, {
-    method: 'POST', headers: { 'content-type': 'application/json' }, body: JSON.stringify({ score_id: scoreId }),
-  });
-  assert.equal(r.status, 201);
-  return (await r.json()).id;
-}
+const newRoom = (scoreId) => createRoom(server.base, scoreId);
 
 /** A page (touch, the tablet's size) that records errors, requests and WebGL draw calls. */
 async function openPage(path, { width = 1024, height = 768 } = {}) {

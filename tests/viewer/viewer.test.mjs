@@ -12,7 +12,7 @@ import { mkdirSync } from 'node:fs';
 import { join } from 'node:path';
 import { PNG } from 'pngjs';
 
-import { repo, startStudio } from './harness.mjs';
+import { createRoom, repo, startStudio } from './harness.mjs';
 
 const artifacts = join(repo, 'tests', 'artifacts', 'viewer');
 
@@ -82,13 +82,7 @@ after(async () => {
   if (studio) await studio.stop();
 });
 
-async function newRoom(scoreId) {
-  const r = await fetch(`${server.base}/api/rooms`, {
-    method: 'POST', headers: { 'content-type': 'application/json' }, body: JSON.stringify({ score_id: scoreId }),
-  });
-  assert.equal(r.status, 201);
-  return (await r.json()).id;
-}
+const newRoom = (scoreId) => createRoom(server.base, scoreId);
 
 const open = new Set();
 /** Closes every page the test opened (also when it failed half-way). */
