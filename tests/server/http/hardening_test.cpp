@@ -6,6 +6,7 @@
 #include <signal.h>
 #include <unistd.h>
 
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <thread>
@@ -77,7 +78,11 @@ TEST(Hardening, SigtermWhileExportsRunExitsZero) {
       }
     });
   std::this_thread::sleep_for(100ms);
-  EXPECT_EQ(s.stop(SIGTERM, 10s), 0) << s.log();
+  // An export in flight is finished before the worker pool stops (about 3 s for these 49k frames in
+  // the plain build; about 9 s under ThreadSanitizer, ARABESQUE_SANITIZED, so its exit is given
+  // longer). What is checked here is the clean exit, not its time.
+  const auto limit = std::getenv("ARABESQUE_SANITIZED") ? 40s : 10s;
+  EXPECT_EQ(s.stop(SIGTERM, limit), 0) << s.log();
   for (auto& c : clients) c.join();
   EXPECT_EQ(s.log().find("double free"), std::string::npos) << s.log();
 }
