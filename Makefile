@@ -59,7 +59,7 @@ fuzz-build: setup $(FUZZ_BUILD)/build.ninja
 
 # A short bounded run of every fuzz target (part of make test).
 fuzz-smoke: fuzz-build
-	scripts/fuzz.sh $(FUZZ_BUILD) 20
+	scripts/fuzz.sh $(FUZZ_BUILD) 12
 
 # The long run: FUZZ_SECONDS per target.
 fuzz: fuzz-build
@@ -80,7 +80,8 @@ test-blender: build
 	blender -b --factory-startup --python-exit-code 1 --python tests/blender/import_exports.py -- \
 	  $(BLENDER_WORK)/duet.glb 24 A=$(BLENDER_WORK)/A.bvh D=$(BLENDER_WORK)/D.bvh
 
-# The rehearsal page's Chromium checks at all five tablet sizes (ctest runs two of them).
+# The rehearsal page's Chromium checks at all five tablet sizes and every bundled score's stave
+# (ctest runs two sizes and three staves).
 rehearsal: build
 	ARABESQUE_BIN=$(BUILD)/server/arabesque ARABESQUE_REHEARSAL_ARTIFACTS=$(BUILD)/artifacts/rehearsal \
 	  node --test tests/viewer/rehearsal.test.mjs

@@ -401,10 +401,16 @@ test('the count-in of a 3/4 bar at 72 bpm lasts 2.5 s ± 50 ms with the CPU thro
 
 // ---- 3. the Benesh stave of every bundled score --------------------------------------------------
 
-const BUNDLED = ['01-port-de-bras', '02-battements-tendus', '03-developpes', '04-arabesques', '05-pirouette-en-dehors',
-  '06-changements', '07-adagio', '08-canon-for-two'];
+const ALL_BUNDLED = ['01-port-de-bras', '02-battements-tendus', '03-developpes', '04-arabesques',
+  '05-pirouette-en-dehors', '06-changements', '07-adagio', '08-canon-for-two'];
+// $ARABESQUE_REHEARSAL_SCORES (e.g. "01,04,08") picks the staves drawn by file-name prefix
+// (ctest: the arms, the arabesques and the duet; `make rehearsal` every bundled score).
+const BUNDLED = process.env.ARABESQUE_REHEARSAL_SCORES
+  ? ALL_BUNDLED.filter((n) => process.env.ARABESQUE_REHEARSAL_SCORES.split(',').some((p) => n.startsWith(p)))
+  : ALL_BUNDLED;
 
 test('the stave of every bundled score: a frame per key pose, following playback, tap to seek', async () => {
+  assert.ok(BUNDLED.length > 0, 'ARABESQUE_REHEARSAL_SCORES names no bundled score');
   for (const name of BUNDLED) {
     const scoreId = `ex-${name}`;
     const id = await newRoom(scoreId);
