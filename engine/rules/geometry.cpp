@@ -6,13 +6,6 @@
 
 namespace engine::rules::detail {
 
-float stave_y(const skeleton::Measures& m, double h) {
-  const double hc = std::clamp(h, 1.0, 6.0);
-  const int lo = std::min(5, static_cast<int>(std::floor(hc)));
-  const double p = hc - lo;  // Eq. 1
-  return static_cast<float>(m.stave[lo] + p * (m.stave[lo + 1] - m.stave[lo]));
-}
-
 // Eq. 1-3 in the frame of the limb's origin: the point's offset (x outward-signed world-aligned
 // in the dancer frame) for a limb of reach `l` rooted at rest position `c`. `lateral` is what
 // width 1 means. Returns the shortfall (>0 when the point had to be pulled in to the reach).

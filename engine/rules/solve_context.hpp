@@ -20,6 +20,7 @@
 #include "engine/rules/math.hpp"
 #include "engine/rules/pose_identity.hpp"
 #include "engine/rules/solver.hpp"
+#include "engine/rules/stave.hpp"
 
 namespace engine::rules::detail {
 
@@ -113,8 +114,6 @@ struct Ctx {
 };
 
 // ---- geometry.cpp ----
-// Stave height (1 floor .. 6 above the head) -> height in the rest pose (Eq. 1).
-float stave_y(const skeleton::Measures& m, double h);
 // Eq. 1-3 in the frame of the limb's origin: the point's offset (x outward-signed world-aligned
 // in the dancer frame) for a limb of reach `l` rooted at rest position `c`. `lateral` is what
 // width 1 means. Returns the shortfall (>0 when the point had to be pulled in to the reach).

@@ -9,6 +9,7 @@
 #include <nlohmann/json.hpp>
 
 #include "engine/rules/preset.hpp"
+#include "engine/rules/stave.hpp"
 #include "engine/score/vocabulary.hpp"
 
 namespace server::scores {
@@ -176,14 +177,6 @@ std::string facing_words(engine::score::Facing f) {
 
 // ---- reading the solved pose back onto the stave -----------------------------------------------
 
-// The stave height (1..6) of a height above the floor: the inverse of the solver's stave_y.
-double stave_height(const engine::skeleton::Measures& m, double y) {
-  if (y <= m.stave[1]) return 1.0;
-  for (int i = 1; i < 6; ++i)
-    if (y <= m.stave[i + 1]) return i + (y - m.stave[i]) / (m.stave[i + 1] - m.stave[i]);
-  return 6.0;
-}
-
 engine::score::StavePoint solved_foot(const engine::rules::WorldPose& w,
                                       const engine::skeleton::Measures& m, Extremity e) {
   const bool right = e == Extremity::right_foot;
@@ -199,7 +192,7 @@ engine::score::StavePoint solved_foot(const engine::rules::WorldPose& w,
   const float forward = d.x * fwd.x + d.z * fwd.z;
   const auto& leg = m.leg(right ? engine::skeleton::Side::right : engine::skeleton::Side::left);
   engine::score::StavePoint p;
-  p.height = stave_height(m, std::max(0.0f, ankle.y - m.foot.ankle_height));
+  p.height = engine::rules::stave_height(m, std::max(0.0f, ankle.y - m.foot.ankle_height));
   p.width = std::clamp(outward / std::max(1e-3f, leg.lateral_reach), -1.0f, 1.0f);
   p.depth = forward > kFootDepthM ? Depth::front : forward < -kFootDepthM ? Depth::behind : Depth::level;
   return p;
