@@ -42,12 +42,16 @@ Motion& Motion::operator=(const Motion&) = default;
 Motion& Motion::operator=(Motion&&) noexcept = default;
 Motion::~Motion() = default;
 
+const skeleton::Skeleton& Motion::skeleton() const {
+  static const skeleton::Skeleton kNone{};
+  return compiled_ ? compiled_->rig.skeleton : kNone;
+}
+
 Motion Motion::compile(const score::Score& s, const rules::Solver& solver) {
   Motion m;
   m.timing_ = timing_of(s);
-  m.skeleton_ = solver.skeleton();
   auto compiled = std::make_shared<Compiled>();
-  compiled->rig = detail::make_rig(m.skeleton_, solver.limits());
+  compiled->rig = detail::make_rig(solver.skeleton(), solver.limits());
   const detail::Rig& rig = compiled->rig;
   const auto specs = rules::accumulate(s, solver.preset());
   detail::SolveCache cache(solver);
@@ -87,7 +91,7 @@ Motion Motion::compile(const score::Score& s, const rules::Solver& solver) {
       ki.yaw = curves::yaw_of(h);
       ki.hips_r = glm::normalize(glm::conjugate(curves::yaw_quat(ki.yaw)) * h);
       ki.world = &cache.world(ki.pose_id);
-      ki.support = detail::supporting_feet(*ki.spec, *ki.world, m.skeleton_);
+      ki.support = detail::supporting_feet(*ki.spec, *ki.world, solver.skeleton());
       ki.airborne = ki.spec->elevation_m > 0.0f;
     }
 

@@ -90,7 +90,8 @@ class Motion {
   const Timing& timing() const { return timing_; }
   std::size_t dancer_count() const { return dancers_.size(); }
   const DancerTrack& dancer(std::size_t i) const { return dancers_[i]; }
-  const skeleton::Skeleton& skeleton() const { return skeleton_; }
+  // The body the motion was compiled for (an empty skeleton for a default-constructed Motion).
+  const skeleton::Skeleton& skeleton() const;
 
   // `local` has skeleton::kJointCount entries. `dancer` < dancer_count(). Output quaternions
   // have w >= 0 (the solver's convention).
@@ -125,7 +126,6 @@ class Motion {
   double duration_ = 0.0;
   std::vector<DancerTrack> dancers_;
   std::vector<MotionNote> notes_;
-  skeleton::Skeleton skeleton_;
   std::shared_ptr<const Compiled> compiled_;  // immutable once compiled, shared by copies
 };
 
