@@ -609,6 +609,33 @@ struct Body {
                   n_mid, 8, 0.004f * hk, 0.0012f * hk, 0.0008f * hk, Material::hair);
       }
     }
+    // The mouth: two lips lying on the face's surface below the nose, the upper a flat bow, the
+    // lower a little fuller, closed in a calm line (lip-coloured), so the face reads as a face.
+    {
+      const float mouth_y = head.y + 0.062f * top;
+      const float half = 0.021f * hk;
+      for (int lip = 0; lip < 2; ++lip) {
+        const float dy = lip == 0 ? 0.0030f * hk : -0.0032f * hk;  // centre of each lip
+        const float thick = lip == 0 ? 0.0028f * hk : 0.0038f * hk;
+        std::vector<glm::vec3> pts;
+        glm::vec3 n_mid(0, 0, 1);
+        for (int i = 0; i <= 4; ++i) {
+          const float a = -1.0f + 0.5f * static_cast<float>(i);  // -1 .. 1 across the mouth
+          // the corners turn in and up a little; the lower lip's middle sags
+          const float y = mouth_y + dy * (1.0f - 0.55f * a * a) + 0.0012f * hk * a * a;
+          const auto [c, n] = face(a * half, y);
+          pts.push_back(c - n * (0.0008f * hk));
+          if (i == 2) n_mid = n;
+        }
+        float L = 0.0f;
+        for (std::size_t i = 1; i < pts.size(); ++i) L += glm::distance(pts[i - 1], pts[i]);
+        head_part(pts,
+                  {{0.0f, 0.35f * thick, 0.35f * thick, 0.0012f * hk, 0.0012f * hk},
+                   {0.5f * L, thick, thick, 0.0022f * hk, 0.0016f * hk},
+                   {L, 0.35f * thick, 0.35f * thick, 0.0012f * hk, 0.0012f * hk}},
+                  n_mid, 8, 0.003f * hk, 0.0008f * hk, 0.0008f * hk, Material::lips);
+      }
+    }
     // Classical bun high at the back of the head.
     if (opt.hair_bun) {
       const glm::vec3 centre = head + glm::vec3(0.0f, 0.62f * top, -0.090f * hk);
@@ -1078,6 +1105,7 @@ tinygltf::Model build_model(const skeleton::Skeleton& s, const AvatarOptions& op
       material(model, "tights", options.tights, 0.5f),
       material(model, "pointe shoes", options.shoes, 0.32f),
       material(model, "hair", options.hair, 0.45f),
+      material(model, "lips", options.lips, 0.4f),
   };
 
   tinygltf::Mesh gm;

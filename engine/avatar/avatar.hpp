@@ -7,9 +7,9 @@
 // lies on the parent's side of the joint (inside the pelvis, inside the shoulder), so that the
 // thigh and the upper arm keep their thickness however far they move. Proportions come from the
 // skeleton (default_dancer() gives a 1.68 m classical dancer: a waist, a bust, the trapezius
-// falling from the neck to the shoulders, a face with eyes and brows); cross-section sizes are
+// falling from the neck to the shoulders, a face with eyes, brows and a mouth); cross-section sizes are
 // the default dancer's scaled by the skeleton's height. Materials are plain metallic-roughness
-// PBR: skin, leotard, tights, pointe shoes, hair (also the eyes and brows). The leotard's leg
+// PBR: skin, leotard, tights, pointe shoes, hair (also the eyes and brows), lips. The leotard's leg
 // line is cut on the thigh's own surface, so that it moves with the thigh and nothing of the leg
 // shows through the leotard. No textures, no downloaded assets.
 //
@@ -42,18 +42,19 @@ namespace engine::avatar {
 
 inline constexpr int kMeshNode = static_cast<int>(skeleton::kJointCount);
 
-enum class Material : std::uint8_t { skin, leotard, tights, shoes, hair };
-inline constexpr std::size_t kMaterialCount = 5;
+enum class Material : std::uint8_t { skin, leotard, tights, shoes, hair, lips };
+inline constexpr std::size_t kMaterialCount = 6;
 
 struct AvatarOptions {
   std::string name = "Arabesque dancer";
   // Base colours as linear RGB (glTF baseColorFactor; sRGB of roughly #EEC2A6 skin, #1F2A5C
-  // leotard, #F6D2CE tights, #F3BDB4 satin shoes, #3A2418 hair).
+  // leotard, #F6D2CE tights, #F3BDB4 satin shoes, #3A2418 hair, #B86A66 lips).
   glm::vec3 skin{0.855f, 0.540f, 0.381f};
   glm::vec3 leotard{0.014f, 0.024f, 0.107f};
   glm::vec3 tights{0.922f, 0.644f, 0.617f};
   glm::vec3 shoes{0.896f, 0.509f, 0.456f};
   glm::vec3 hair{0.042f, 0.018f, 0.009f};
+  glm::vec3 lips{0.479f, 0.144f, 0.133f};
   // Vertices around a limb; the torso and head use 4/3 of it, fingers a third. 12..48.
   int segments = 24;
   bool hair_bun = true;

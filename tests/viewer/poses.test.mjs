@@ -36,8 +36,8 @@ const VIEWS = ['audience', 'side'];
 // The page's size ($ARABESQUE_POSE_VIEWPORT, e.g. 1600x1200, for closer looks).
 const [WIDTH, HEIGHT] = (process.env.ARABESQUE_POSE_VIEWPORT || '1024x768').split('x').map(Number);
 // Material ids of the id pass, by material name (engine/avatar: skin, leotard, tights, pointe
-// shoes, hair); 0 is the stage.
-const MATERIALS = { skin: 1, leotard: 2, tights: 3, 'pointe shoes': 4, hair: 5 };
+// shoes, hair, lips); 0 is the stage.
+const MATERIALS = { skin: 1, leotard: 2, tights: 3, 'pointe shoes': 4, hair: 5, lips: 6 };
 
 // The bundled scores and the canonical positions (tests/viewer/canonical/: every named arm
 // position, the closed feet, demi-pointe, retiré, the arabesques), served together.

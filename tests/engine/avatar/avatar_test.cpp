@@ -472,6 +472,37 @@ TEST_F(AvatarTest, TheFaceHasEyesAndBrows) {
   }
 }
 
+// A mouth below the nose: lip-coloured triangles on the face, visible from the front, centred,
+// about 4 cm wide, between the chin and the nose's base.
+TEST_F(AvatarTest, TheFaceHasAMouth) {
+  const auto rest = skeleton::rest_positions(*dancer_);
+  const glm::vec3 head = rest[index(J::head)];
+  const float top = dancer_->tip[index(J::head)].y;
+  const std::vector<Tri> all = triangles(*mesh_);
+  std::vector<Tri> head_tris;
+  for (const Tri& t : all) {
+    if (dominant(t.a) == J::head) head_tris.push_back(t);
+  }
+  float lo_x = 1.0f, hi_x = -1.0f, lo_y = 1e3f, hi_y = -1e3f;
+  int seen = 0;
+  for (const Tri& t : head_tris) {
+    if (t.m != Material::lips) continue;
+    const glm::vec3 c = (mesh_->positions[t.a] + mesh_->positions[t.b] + mesh_->positions[t.c]) / 3.0f;
+    const glm::vec3 n = glm::cross(mesh_->positions[t.b] - mesh_->positions[t.a],
+                                   mesh_->positions[t.c] - mesh_->positions[t.a]);
+    if (glm::normalize(n).z < 0.5f || !exposed(mesh_->positions, t, head_tris)) continue;
+    ++seen;
+    lo_x = std::min(lo_x, c.x), hi_x = std::max(hi_x, c.x);
+    lo_y = std::min(lo_y, c.y), hi_y = std::max(hi_y, c.y);
+  }
+  ASSERT_GE(seen, 8) << "no mouth on the face";
+  EXPECT_NEAR(0.5f * (lo_x + hi_x), 0.0f, 0.004f);
+  EXPECT_GT(hi_x - lo_x, 0.025f);
+  EXPECT_LT(hi_x - lo_x, 0.06f);
+  EXPECT_GT(lo_y, head.y + 0.03f * top);   // above the chin
+  EXPECT_LT(hi_y, head.y + 0.21f * top);   // below the nose's base
+}
+
 // A waist and a chest instead of a tube: the torso's width across, per height band (half widths
 // of the trunk's silhouette from the front, the arms and the legs left out), and its depth in
 // profile at the bust against the waist.
