@@ -40,9 +40,9 @@ void fill_combined_arms(Preset& p) {
   a[idx(ArmPosition::fourth_en_avant)] = {a[idx(ArmPosition::fifth_en_avant)][0], second};
   a[idx(ArmPosition::fourth_en_haut)] = {a[idx(ArmPosition::fifth_en_haut)][0], second};
   a[idx(ArmPosition::first_arabesque)] = {straight(4.4, 0.14, Depth::front),
-                                          straight(3.6, 0.93, Depth::behind)};
+                                          straight(3.85, 0.93, Depth::behind)};
   a[idx(ArmPosition::second_arabesque)] = {straight(4.25, 0.07, Depth::front),
-                                           straight(3.6, 0.70, Depth::behind)};
+                                           straight(3.85, 0.70, Depth::behind)};
   a[idx(ArmPosition::third_arabesque)] = {straight(4.55, 0.17, Depth::front),
                                           straight(4.0, 0.21, Depth::front)};
 }

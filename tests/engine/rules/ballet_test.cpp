@@ -378,6 +378,29 @@ TEST(Arabesque, TheChestLiftsAndTheUpperBackArches) {
   }
 }
 
+// The back arm of the first and second arabesques: stretched to the side and a little behind
+// the shoulder, held about shoulder height so that it reads as a line in profile, not dropped.
+TEST(Arabesque, TheBackArmIsHeldAboutShoulderHeight) {
+  for (auto st : kStyles) {
+    SCOPED_TRACE(style_name(st));
+    for (const char* arms : {"first-arabesque left", "second-arabesque right"}) {
+      SCOPED_TRACE(arms);
+      const WorldPose w = one(arabesque(arms), st);
+      // the supporting leg is the left: in the first arabesque the right arm is behind, in the
+      // second the left
+      const Side back = std::string(arms).rfind("first", 0) == 0 ? Side::right : Side::left;
+      const Arm a = arm(w, back);
+      const glm::vec3 d = a.wrist - a.shoulder;
+      const float slope = std::atan2(d.y, std::hypot(d.x, d.z)) / kDeg;
+      // teacher: from level to 10° below the shoulder (14° below read as a dropped arm)
+      EXPECT_LT(slope, 2.0f);
+      EXPECT_GT(slope, -10.0f);
+      // behind the shoulder line: facing left, forward is +X
+      EXPECT_LT(d.x, 0.0f);
+    }
+  }
+}
+
 // The bundled score's second arabesque (scores/04-arabesques.bmn, bars 4-5), in profile facing
 // the dancer's left wall.
 TEST(Arabesque, InTheSecondArabesqueTheHeadTurnsToTheAudience) {
