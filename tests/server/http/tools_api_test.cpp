@@ -256,6 +256,8 @@ TEST_F(ToolsApi, MetricsByRouteAndStatusProcessBuildAndStore) {
   start();
   for (int i = 0; i < 3; ++i) http(server->port(), "GET", "/api/scores/" + score_id);
   http(server->port(), "GET", "/api/scores/absent");
+  // the server's CPU time before the scrape: the scraped value lies between it and after
+  const double cpu_before = server->cpu_seconds();
   const auto res = http(server->port(), "GET", "/metrics");
   ASSERT_EQ(res.status, 200u);
   const std::vector<Sample> samples = parse_exposition(res.body);
@@ -305,7 +307,8 @@ TEST_F(ToolsApi, MetricsByRouteAndStatusProcessBuildAndStore) {
   // process_*: against what /proc says of the server
   const auto* cpu = find("process_cpu_seconds_total", {});
   ASSERT_TRUE(cpu);
-  EXPECT_GT(cpu->value, 0.0);
+  // (counted in clock ticks: a server that used less than one tick reads 0, so no "> 0")
+  EXPECT_GE(cpu->value, cpu_before - 1e-9);
   EXPECT_LE(cpu->value, server->cpu_seconds() + 0.5);
   const auto* rss = find("process_resident_memory_bytes", {});
   ASSERT_TRUE(rss);
