@@ -111,3 +111,57 @@ test('an empty score lays out no frames', () => {
   assert.equal(L.frames.length, 0);
   assert.ok(L.width > 0 && L.height > 0);
 });
+
+const centre = (tilt = 0, turn = 0, bend = 0, line = 0) => ({ tilt, turn, bend, line });
+const at = (x, z, facing = 'front') => ({ x, z, facing });
+
+test('head and body signs: none when square, above the stave (over height 6), leaning to the side read from behind', () => {
+  const keys = [
+    key(0, 0, 1, 1, standing, { head: centre(), body: centre(), location: at(0, 0) }),
+    key(1, 1, 1, 2, standing, { head: centre(0.4, -0.5, 0.3, 12), body: centre(-0.2, 0, -0.4, 13), location: at(0, 0) }),
+  ];
+  const L = layoutStave(keys, { space: 20, frameWidth: 100, margin: 10 });
+  assert.equal(L.frames[0].head, null, 'a square head has no sign');
+  assert.equal(L.frames[0].body, null);
+  const { head, body, cx } = L.frames[1];
+  const six = L.lines[4] - 20;
+  assert.ok(head.y < six - 10 && body.y < six - 10, 'above height 6, clear of a raised hand');
+  assert.ok(head.y > 0 && body.y > 0);
+  assert.ok(head.x < cx && body.x > cx, 'the head left of the frame\'s centre, the body right of it');
+  assert.ok(head.lean < 0, 'a head tilted to the dancer\'s left leans left (the stave is read from behind)');
+  assert.ok(body.lean > 0, 'a body tilted right leans right');
+  assert.equal(head.turn, 'right', 'turn -0.5 is to the right');
+  assert.equal(body.turn, null);
+  assert.equal(head.bend, 'front', 'bent forward: the in-front sign');
+  assert.equal(body.bend, 'behind', 'arched back: the behind sign');
+});
+
+test('the place on the stage: at the first key pose and where the dancer travels or turns, a plan seen from behind', () => {
+  const keys = [
+    key(0, 0, 1, 1, standing, { location: at(0, 0) }),
+    key(1, 1, 1, 2, standing, { location: at(0, 0) }),
+    key(2, 2, 1, 3, standing, { location: at(1.5, 1) }),
+    key(3, 3, 2, 1, standing, { location: at(1.5, 1, 'right') }),
+  ];
+  const L = layoutStave(keys, { space: 20, frameWidth: 100, margin: 10 });
+  const [p0, p1, p2, p3] = L.frames.map((f) => f.place);
+  assert.ok(p0 && !p0.from, 'the first key pose says where the dancer stands');
+  assert.equal(p1, null, 'the same place and facing: nothing');
+  assert.ok(p2.from, 'a travel: from the previous place');
+  assert.ok(p2.x < p2.from.x, '+X (the dancer\'s left facing front) is to the left, read from behind');
+  assert.ok(p2.y < p2.from.y, 'towards the audience is up');
+  assert.ok(p3 && !p3.from && p3.facing[0] > 0.9, 'turned to face right: drawn facing right, no travel');
+  for (const p of [p0, p2, p3]) {
+    assert.ok(p.box.y > L.lines[0] + 10, 'below the floor line and its support arcs');
+    assert.ok(p.box.y + p.box.h <= L.height, 'inside the stave');
+    assert.ok(p.x >= p.box.x && p.x <= p.box.x + p.box.w && p.y >= p.box.y && p.y <= p.box.y + p.box.h);
+  }
+});
+
+test('keys without head, body or location (an older service) draw the extremities alone', () => {
+  const f = layoutStave([key(0, 0, 1, 1, standing)]).frames[0];
+  assert.equal(f.head, null);
+  assert.equal(f.body, null);
+  assert.equal(f.place, null);
+  assert.equal(f.signs.length, 4);
+});

@@ -40,7 +40,7 @@ export function mountNotation(room) {
   // the stave's size follows its box's height (taller on a large landscape tablet)
   const scale = () => {
     const h = $('stave-scroll').clientHeight;
-    const space = h ? Math.max(STAVE.space * 0.8, Math.min(STAVE.space * 1.6, Math.floor((h - 12) / 8))) : STAVE.space;
+    const space = h ? Math.max(STAVE.space * 0.8, Math.min(STAVE.space * 1.6, Math.floor((h - 12) / STAVE.rows))) : STAVE.space;
     const k = space / STAVE.space;
     return { space, frameWidth: Math.round(STAVE.frameWidth * k), margin: Math.round(STAVE.margin * k) };
   };
