@@ -116,7 +116,7 @@ std::string Compiled::poses_json() const {
 }
 
 std::string Compiled::notation_json(std::string_view text) const {
-  return scores::notation_json(score, text, motion.skeleton(), keys, motion.timing());
+  return scores::notation_json(score, text, motion, keys);
 }
 
 }  // namespace server::scores

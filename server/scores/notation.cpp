@@ -11,6 +11,7 @@
 #include "engine/rules/preset.hpp"
 #include "engine/rules/stave.hpp"
 #include "engine/score/vocabulary.hpp"
+#include "server/scores/volume.hpp"
 
 namespace server::scores {
 
@@ -198,6 +199,40 @@ engine::score::StavePoint solved_foot(const engine::rules::WorldPose& w,
   return p;
 }
 
+const char* facing_name(engine::score::Facing f) {
+  using F = engine::score::Facing;
+  switch (f) {
+    case F::front:
+      return "front";
+    case F::front_right:
+      return "front-right";
+    case F::right:
+      return "right";
+    case F::back_right:
+      return "back-right";
+    case F::back:
+      return "back";
+    case F::back_left:
+      return "back-left";
+    case F::left:
+      return "left";
+    case F::front_left:
+      return "front-left";
+  }
+  return "front";
+}
+
+json centre_json(const engine::rules::CentreState& c) {
+  return {{"tilt", round_to(c.tilt, 0.01)},
+          {"turn", round_to(c.turn, 0.01)},
+          {"bend", round_to(c.bend, 0.01)},
+          {"line", c.pos.line}};
+}
+
+json vec_json(const glm::vec3& v) {
+  return json::array({round_to(v.x, 0.001), round_to(v.y, 0.001), round_to(v.z, 0.001)});
+}
+
 json point_json(const engine::score::StavePoint& p) {
   return {{"height", round_to(p.height, 0.01)},
           {"width", round_to(p.width, 0.01)},
@@ -269,9 +304,10 @@ std::string pose_words(const PoseSpec& s, engine::score::Style style) {
 }
 
 std::string notation_json(const engine::score::Score& score, std::string_view text,
-                          const engine::skeleton::Skeleton& skeleton,
-                          const std::vector<std::vector<engine::rules::KeyPoseAt>>& keys,
-                          const engine::motion::Timing& timing) {
+                          const engine::motion::Motion& motion,
+                          const std::vector<std::vector<engine::rules::KeyPoseAt>>& keys) {
+  const auto& skeleton = motion.skeleton();
+  const auto& timing = motion.timing();
   const auto& preset = engine::rules::preset(score.header.style);
   const auto specs = engine::rules::accumulate(score, preset);
   const auto measures = engine::skeleton::measure(skeleton);
@@ -342,11 +378,22 @@ std::string notation_json(const engine::score::Score& score, std::string_view te
                     {"lines", std::move(lines)},
                     {"signs", std::move(signs)},
                     {"bends", std::move(bends)},
+                    {"head", centre_json(spec->head)},
+                    {"body", centre_json(spec->body)},
+                    {"location", {{"x", round_to(spec->location_x, 0.001)},
+                                  {"z", round_to(spec->location_z, 0.001)},
+                                  {"facing", facing_name(spec->facing)}}},
                     {"words", pose_words(*spec, score.header.style)}};
       if (!comment.empty()) entry["frame"]["comment"] = comment;
       list.push_back(std::move(entry));
     }
-    dancers.push_back({{"id", decl.id}, {"name", decl.name}, {"keys", std::move(list)}});
+    json entry = {{"id", decl.id}, {"name", decl.name}, {"keys", std::move(list)}};
+    if (d < motion.dancer_count()) {
+      const Volume v = dancer_volume(motion, d);
+      entry["volume"] = {{"min", vec_json(v.min)}, {"max", vec_json(v.max)},
+                         {"head_y", round_to(v.head_y, 0.001)}};
+    }
+    dancers.push_back(std::move(entry));
   }
   json out = {{"format", "arabesque.notation/1"},
               {"title", score.header.title},

@@ -15,6 +15,14 @@
 //    line numbers; a frame that only holds the previous pose has none.
 //  - `words` is the pose in plain ballet words ("fifth en haut, feet in fifth, right foot front,
 //    head inclined right"), for a dancer who does not read Benesh.
+//  - Each key pose also carries the head and the body (torso) in force ("tilt", "turn", "bend":
+//    signed fractions of the joint's range, + left, + left, + forward; all 0 = square; "line" of
+//    the statement that set them, 0 = the start's square) and where the dancer stands: "location"
+//    {x, z} in stage metres (+X the dancer's left facing front, +Z towards the audience) and the
+//    stage direction faced ("front", "front-right", ... "front-left").
+//  - Each dancer carries "volume" {min, max, head_y}: the box around all its joints over the
+//    whole score and the head joint's highest point (server/scores/volume.hpp), the space the
+//    page frames by default.
 //  - Pure: no I/O; the same inputs give the same bytes.
 #pragma once
 
@@ -22,7 +30,7 @@
 #include <string_view>
 #include <vector>
 
-#include "engine/motion/timing.hpp"
+#include "engine/motion/motion.hpp"
 #include "engine/rules/pose_spec.hpp"
 #include "engine/rules/solver.hpp"
 #include "engine/score/ast.hpp"
@@ -34,10 +42,10 @@ namespace server::scores {
 std::string pose_words(const engine::rules::PoseSpec& spec, engine::score::Style style);
 
 // arabesque.notation/1 as JSON text. `text` is the score's source (for the statements' lines);
-// `keys` are the solved key poses of every dancer (Compiled::keys).
+// `motion` is the score compiled (its skeleton, timing and every dancer's motion); `keys` are the
+// solved key poses of every dancer (Compiled::keys).
 std::string notation_json(const engine::score::Score& score, std::string_view text,
-                          const engine::skeleton::Skeleton& skeleton,
-                          const std::vector<std::vector<engine::rules::KeyPoseAt>>& keys,
-                          const engine::motion::Timing& timing);
+                          const engine::motion::Motion& motion,
+                          const std::vector<std::vector<engine::rules::KeyPoseAt>>& keys);
 
 }  // namespace server::scores

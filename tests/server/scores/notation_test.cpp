@@ -199,3 +199,105 @@ frame B at 3
 }
 
 }  // namespace
+
+TEST(Notation, HeadAndBodyInForceWithTheirLines) {
+  const std::string text = R"(bmn 1
+bar 1
+frame at 1
+  arms first
+frame at 2
+  head tilt right 0.3, turn left 0.5
+  body bend forward 0.2
+frame at 3
+  head square
+)";
+  const json keys = notation_of(text)["dancers"][0]["keys"];
+  ASSERT_EQ(keys.size(), 3u);
+  // the start: square, from no statement
+  EXPECT_EQ(keys[0]["head"], (json{{"tilt", 0.0}, {"turn", 0.0}, {"bend", 0.0}, {"line", 0}}));
+  EXPECT_EQ(keys[0]["body"]["line"], 0);
+  // tilt right is negative, turn left positive, bend forward positive
+  EXPECT_NEAR(keys[1]["head"]["tilt"].get<double>(), -0.3, 1e-9);
+  EXPECT_NEAR(keys[1]["head"]["turn"].get<double>(), 0.5, 1e-9);
+  EXPECT_EQ(keys[1]["head"]["line"], 6);
+  EXPECT_NEAR(keys[1]["body"]["bend"].get<double>(), 0.2, 1e-9);
+  EXPECT_EQ(keys[1]["body"]["line"], 7);
+  // the head squared again, the body's bend still in force
+  EXPECT_EQ(keys[2]["head"]["tilt"], 0.0);
+  EXPECT_EQ(keys[2]["head"]["line"], 9);
+  EXPECT_EQ(keys[2]["body"], keys[1]["body"]);
+}
+
+TEST(Notation, LocationAndFacingInForce) {
+  const std::string text = R"(bmn 1
+bar 1
+frame at 1
+  location 1 -0.5
+frame at 2
+  facing back-left
+frame at 3
+  location -2 1.5
+)";
+  const json keys = notation_of(text)["dancers"][0]["keys"];
+  ASSERT_EQ(keys.size(), 3u);
+  EXPECT_EQ(keys[0]["location"], (json{{"x", 1.0}, {"z", -0.5}, {"facing", "front"}}));
+  EXPECT_EQ(keys[1]["location"], (json{{"x", 1.0}, {"z", -0.5}, {"facing", "back-left"}}));
+  EXPECT_EQ(keys[2]["location"], (json{{"x", -2.0}, {"z", 1.5}, {"facing", "back-left"}}));
+}
+
+TEST(Notation, EachDancersVolumeHoldsItsTravelAndRaisedArms) {
+  const std::string text = R"(bmn 1
+dancer A "Anna"
+dancer B "Boris"
+bar 1
+frame A at 1
+  location -1 0
+  arms fifth-en-bas
+frame B at 1
+  location 1 0
+bar 2
+frame A at 1
+  location -3 1
+  arms fifth-en-haut
+frame B at 1
+)";
+  const json n = notation_of(text);
+  ASSERT_EQ(n["dancers"].size(), 2u);
+  const auto& a = n["dancers"][0]["volume"];
+  const auto& b = n["dancers"][1]["volume"];
+  // A travels from x = -1 to -3 and forward to z = 1: the box holds both places
+  EXPECT_LT(a["min"][0].get<double>(), -3.0);
+  EXPECT_GT(a["max"][0].get<double>(), -1.0);
+  EXPECT_GT(a["max"][2].get<double>(), 1.0);
+  EXPECT_LT(a["min"][2].get<double>(), 0.0 + 0.2);
+  // the ankles near the floor, the raised hands above the head (a standing dancer's wrists are
+  // below 1.1 m, fifth en haut's above 1.8 m)
+  EXPECT_LT(a["min"][1].get<double>(), 0.15);
+  EXPECT_GT(a["max"][1].get<double>(), 1.8);
+  // B stands at x = 1 with its arms down all along
+  EXPECT_GT(b["min"][0].get<double>(), 0.4);
+  EXPECT_LT(b["max"][0].get<double>(), 1.6);
+  EXPECT_LT(b["max"][1].get<double>(), 1.8);
+  for (const auto& v : {a, b})
+    for (int i = 0; i < 3; ++i) EXPECT_LT(v["min"][i].get<double>(), v["max"][i].get<double>());
+}
+
+TEST(Notation, TheVolumesHeadIsItsHighestPoint) {
+  const std::string text = R"(bmn 1
+bar 1
+frame at 1
+  arms fifth-en-bas
+frame at 3
+  releve demi
+)";
+  const json v = notation_of(text)["dancers"][0]["volume"];
+  // the head joint is inside the box, above the hips, and higher on demi-pointe than flat
+  EXPECT_LE(v["head_y"].get<double>(), v["max"][1].get<double>());
+  EXPECT_GT(v["head_y"].get<double>(), 1.2);
+  const json flat = notation_of(R"(bmn 1
+bar 1
+frame at 1
+  arms fifth-en-bas
+)")["dancers"][0]["volume"];
+  EXPECT_GT(v["head_y"].get<double>(), flat["head_y"].get<double>() + 0.03);
+}
