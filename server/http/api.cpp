@@ -235,6 +235,9 @@ std::string content_security_policy(const std::string& script_hashes) {
          "form-action 'self'; frame-ancestors 'none'";
 }
 
+// The viewer's service worker, at the root of the site (web-viewer/sw.js).
+constexpr std::string_view kServiceWorker = "sw.js";
+
 Response static_file(const Service& s, const Request& req, const Match& m) {
   namespace fs = std::filesystem;
   std::error_code ec;
@@ -272,6 +275,12 @@ Response static_file(const Service& s, const Request& req, const Match& m) {
   if (html) csp_scripts = inline_script_hashes(body);
   Response res = make(200, req, std::move(body), type);
   if (html) res.set("Content-Security-Policy", content_security_policy(csp_scripts));
+  if (found && m.file == kServiceWorker) {
+    // the viewer's offline worker (web-viewer/sw.js): it controls the whole site, and a tablet
+    // asks for a new one on every visit, so a new build's worker takes over at once
+    res.set("Service-Worker-Allowed", "/");
+    res.set(bhttp::field::cache_control, "no-cache");
+  }
   return res;
 }
 

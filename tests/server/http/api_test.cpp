@@ -273,6 +273,26 @@ TEST(ApiServer, ServesTheViewerFilesWithTheirTypes) {
   expect_problem(http(s.port(), "GET", "/js/%2e%2e/%2e%2e/etc/passwd"), 404);
 }
 
+TEST(ApiServer, ServesTheServiceWorkerForTheWholeSiteAndAlwaysRevalidated) {
+  TempDir data, web;
+  std::filesystem::create_directories(web.path() + "/js");
+  std::ofstream(web.path() + "/sw.js") << "self.addEventListener('fetch', () => {});\n";
+  std::ofstream(web.path() + "/js/sw.js") << "export {};\n";
+  ServerProcess s(data.path(), {"--web", web.path()});
+  const auto r = http(s.port(), "GET", "/sw.js");
+  EXPECT_EQ(r.status, 200u);
+  EXPECT_EQ(r.header("content-type"), "text/javascript; charset=utf-8");
+  EXPECT_EQ(r.header("service-worker-allowed"), "/");
+  EXPECT_EQ(r.header("cache-control"), "no-cache");
+  // other scripts are ordinary files: no scope, no cache rule
+  const auto other = http(s.port(), "GET", "/js/sw.js");
+  EXPECT_EQ(other.status, 200u);
+  EXPECT_EQ(other.header("service-worker-allowed"), "");
+  EXPECT_EQ(other.header("cache-control"), "");
+  // HEAD says the same
+  EXPECT_EQ(http(s.port(), "HEAD", "/sw.js").header("service-worker-allowed"), "/");
+}
+
 TEST(ApiServer, ASubmittedScoreSurvivesKill9) {
   TempDir data;
   std::string id;
