@@ -174,6 +174,7 @@ export class Room {
     const r = await fetch(url, this.listen);
     if (!r.ok) throw new Error(`${url}: ${r.status}`);
     this.state.notation = await r.json();
+    this.studio.setPieceVolume(this.state.notation.dancers.map((d) => d.volume));
     this.signals.notation.dispatch(this.state.notation);
     this.debug.notation = true;
   }

@@ -35,10 +35,15 @@ export const FOCUS = {
   arms: { joints: ARMS, margin: 0.12 },
   feet: { joints: LEGS, margin: 0.06 },
 };
+// A name label's foot above the head joint (labels.js places them there).
+export const LABEL_ABOVE_HEAD_M = 0.24;
 // Two dancers this far apart across the view are both seen whole (shoulder to shoulder).
 const MIN_APART_M = 0.7;
 // How far the body reaches beyond a joint, upwards: the top of the head, the fingertips.
 const REACH = { head: 0.2, leftHand: 0.1, rightHand: 0.1 };
+// Beyond the outermost joints of the whole piece's volume: the fingertips past the last finger
+// joint (up), the skin's half width round the joints (across and along the view).
+const PIECE_REACH = { up: 0.03, side: 0.06 };
 
 export class Studio {
   constructor(container) {
@@ -76,8 +81,9 @@ export class Studio {
     this.box = new THREE.Box3(new THREE.Vector3(-0.5, 0, -0.3), new THREE.Vector3(0.5, 1.9, 0.3));
     this.boxGoal = this.box.clone();
     this.focusPart = 'whole';
+    this.piece = null; // every dancer's volume over the whole piece (setPieceVolume)
     this.zoom = 1; // pinch or wheel on the stage, 1 = the volume fills the view
-    this.insetTop = 0; // px covered by the view's controls (setInsetTop)
+    this.labelPx = 0; // what a duet's name labels need above the heads (setOverlays)
     this.v = new THREE.Vector3();
     this.firstPose = true;
     this.tween = null;
@@ -129,15 +135,45 @@ export class Studio {
     this.dirty = true;
   }
 
-  /** Pixels at the top of the stage that the view's controls cover. */
-  setInsetTop(px) {
-    if (Math.abs(px - this.insetTop) < 1) return;
-    this.insetTop = px;
+  /**
+   * What lies over the picture: `labelPx` the height a name label needs above a dancer's head
+   * (0: no labels). The volume is framed with room for the labels above the highest head.
+   */
+  setOverlays({ labelPx = 0 } = {}) {
+    if (labelPx === this.labelPx) return;
+    this.labelPx = labelPx;
     this.dirty = true;
   }
 
   setZoom(z) {
     this.zoom = Math.min(4, Math.max(0.5, z));
+    this.dirty = true;
+  }
+
+  /**
+   * The space the dancers take over the whole piece (the notation's per-dancer `volume`:
+   * {min, max, head_y}, stage metres): the whole-body view frames it, so the camera stays put
+   * while they travel, jump and raise their arms. Without volumes it frames the current pose.
+   */
+  setPieceVolume(volumes) {
+    const list = (volumes || []).filter((v) => v && Array.isArray(v.min) && Array.isArray(v.max));
+    if (!list.length) {
+      this.piece = null;
+    } else {
+      const b = new THREE.Box3();
+      let top = -Infinity;
+      for (const v of list) {
+        b.expandByPoint(new THREE.Vector3(...v.min)).expandByPoint(new THREE.Vector3(...v.max));
+        top = Math.max(top, v.max[1] + PIECE_REACH.up, (v.head_y ?? -Infinity) + REACH.head);
+      }
+      b.max.y = top;
+      b.min.y = Math.min(b.min.y, 0);
+      this.pieceHeadY = Math.max(...list.map((v) => v.head_y ?? v.max[1]));
+      b.expandByVector(new THREE.Vector3(PIECE_REACH.side, 0, PIECE_REACH.side));
+      this.piece = b;
+    }
+    this.#measure();
+    this.box.copy(this.boxGoal);
     this.dirty = true;
   }
 
@@ -318,9 +354,27 @@ export class Studio {
         if (lift) box.expandByPoint(v.set(v.x, v.y + lift, v.z));
       }
     }
-    if (box.isEmpty()) return;
-    if (this.focusPart !== 'arms') box.min.y = Math.min(box.min.y, 0); // the feet on the floor
-    box.expandByVector(v.set(0.18, FOCUS[this.focusPart].margin, 0.18));
+    const whole = this.focusPart === 'whole' && this.piece;
+    if (box.isEmpty() && !whole) return;
+    if (!box.isEmpty()) {
+      if (this.focusPart !== 'arms') box.min.y = Math.min(box.min.y, 0); // the feet on the floor
+      const side = whole ? PIECE_REACH.side : 0.18;
+      box.expandByVector(v.set(side, whole ? 0 : FOCUS[this.focusPart].margin, side));
+    }
+    if (whole) {
+      // the whole piece's volume (mirrored as drawn), and the pose if it goes beyond it (an
+      // Effort changed live)
+      const p = this.piece;
+      const [x0, x1] = this.mirror ? [-p.max.x, -p.min.x] : [p.min.x, p.max.x];
+      box.union(new THREE.Box3(new THREE.Vector3(x0, p.min.y, p.min.z), new THREE.Vector3(x1, p.max.y, p.max.z)));
+      box.expandByVector(v.set(0, FOCUS.whole.margin, 0));
+    }
+  }
+
+  /** The shown dancers' head joints' heights now (metres). */
+  #headsY() {
+    const v = this.v;
+    return this.dancers.filter((d) => d.root.visible && d.bones.get('head')).map((d) => d.bones.get('head').getWorldPosition(v).y);
   }
 
   /** Screen positions (CSS px in the canvas) above each shown dancer's head, or null. */
@@ -331,7 +385,7 @@ export class Studio {
       const head = d.bones.get('head');
       if (!d.root.visible || !head) return null;
       head.getWorldPosition(v);
-      v.y += 0.24;
+      v.y += LABEL_ABOVE_HEAD_M;
       v.project(this.camera);
       if (v.z > 1 || v.z < -1) return null;
       return { x: (v.x * 0.5 + 0.5) * w, y: (-v.y * 0.5 + 0.5) * h };
@@ -375,16 +429,26 @@ export class Studio {
       needW = sideways ? size.z : size.x;
       along = sideways ? size.x : size.z;
     }
-    // the top inset (the view's toolbar and the name labels) is not counted: the volume fills
-    // the view below it, and the view's centre moves up by half the inset
     const h = Math.max(1, this.container.clientHeight);
-    const free = Math.max(0.4, 1 - this.insetTop / h);
-    const fullH = needH / free;
     // from above, the volume's top (the heads, raised arms) is nearer the camera than the floor
     const lift = top ? Math.max(0, this.box.max.y) : 0;
-    const dist = Math.max(fullH / 2 / Math.tan(fovV / 2), needW / 2 / Math.tan(fovH / 2)) / this.zoom + along / 2 + lift;
-    const frustumH = 2 * Math.tan(fovV / 2) * (dist - along / 2 - lift);
-    if (!top) target.y += (frustumH * (1 - free)) / 2;
+    // the camera's distance that fits a volume `height` high and needW wide; k: the picture's px
+    // per metre at the volume's centre
+    const fit = (height) => {
+      const dist = Math.max(height / 2 / Math.tan(fovV / 2), needW / 2 / Math.tan(fovH / 2)) / this.zoom + along / 2 + lift;
+      return { dist, k: h / (2 * Math.tan(fovV / 2) * (dist - along / 2 - lift)) };
+    };
+    // a duet's name labels go above the highest head: the volume reaches up to them
+    let raise = 0;
+    if (!top && this.labelPx > 0 && this.focusPart === 'whole') {
+      const headY = this.piece ? this.pieceHeadY : Math.max(...this.#headsY());
+      if (Number.isFinite(headY)) {
+        const k = fit(needH).k;
+        raise = Math.max(0, headY + LABEL_ABOVE_HEAD_M + this.labelPx / k - this.box.max.y);
+      }
+    }
+    const { dist } = fit(needH + raise);
+    target.y += raise / 2;
     return { position: target.clone().addScaledVector(dir, dist), target };
   }
 

@@ -3,6 +3,9 @@
 import { placeLabels } from '../labels.js';
 import { $, on } from './dom.js';
 
+// A name label's height and the gap under it (style.css .name-label).
+const LABEL_ROW_PX = 30;
+
 export function mountView(room) {
   const menu = (open) => {
     $('camera-presets').hidden = !open;
@@ -25,15 +28,11 @@ export function mountView(room) {
     }, room.listen);
   }
   on(room, 'mirror', 'click', () => room.setView({ mirror: !room.state.mirror }));
-  // the view's controls sit in the stage's top corners, clear of a dancer in the middle; in a
-  // duet the dancers stand below them and a row for the name labels above their heads
-  const corners = () => [...document.querySelectorAll('.stage-tools')].map((t) => ({
-    x: t.offsetLeft, y: t.offsetTop, w: t.offsetWidth, h: t.offsetHeight,
-  }));
+  // the view's controls are a row above the picture, so nothing lies over the dancers but, in a
+  // duet, their name labels: the camera leaves room for them above the highest head
   const inset = () => {
     const duet = room.hello && room.hello.dancers.length > 1;
-    const below = Math.max(0, ...corners().map((c) => c.y + c.h));
-    room.studio.setInsetTop(duet ? below + 40 : 0);
+    room.studio.setOverlays({ labelPx: duet ? LABEL_ROW_PX : 0 });
   };
   room.signals.hello.add(inset);
   const watch = new ResizeObserver(inset);
@@ -68,7 +67,7 @@ export function mountView(room) {
       sizes = labels.map((l) => ({ w: l.offsetWidth, h: l.offsetHeight }));
     }
     const host = $('canvas-host');
-    const at = placeLabels(room.studio.labelPositions(), sizes, { width: host.clientWidth, height: host.clientHeight }, corners());
+    const at = placeLabels(room.studio.labelPositions(), sizes, { width: host.clientWidth, height: host.clientHeight });
     at.forEach((p, i) => {
       const l = labels[i];
       l.hidden = !p;
