@@ -9,6 +9,7 @@
 import { Room } from './js/room.js';
 import { Studio } from './js/scene.js';
 import { initStart } from './js/start.js';
+import { registerOffline } from './js/offline.js';
 
 const $ = (id) => document.getElementById(id);
 const params = new URLSearchParams(location.search);
@@ -76,3 +77,4 @@ function route() {
 window.addEventListener('popstate', () => route());
 window.addEventListener('error', (e) => debug.errors.push(String(e.message)));
 route();
+registerOffline(window);

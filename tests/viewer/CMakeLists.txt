@@ -38,14 +38,15 @@ endif()
 # The rehearsal page as a dancer uses it (tests/viewer/rehearsal.test.mjs): no layout move while
 # playing, the dancer's size on the stage, close-ups and pinch, duet labels and views, no draw
 # while paused, the count-in's tempo under a 4x CPU throttle, the Benesh stave of every bundled
-# score, the controls' words, the manifest. Pictures: build/artifacts/rehearsal/*.png. In ctest the
-# layout and framing checks run at 1024x768 and 768x1024 and the staves of three scores (01, 04,
-# 08); `make rehearsal` runs all five sizes and every score's stave.
+# score, the controls' words, the manifest, the offline service worker. Pictures:
+# build/artifacts/rehearsal/*.png. In ctest the layout and framing checks (the whole piece framed,
+# a solo and two duets) run at 1024x768 and 768x1024 and the staves of three scores (01, 04, 08);
+# `make rehearsal` runs all five sizes and every score's stave.
 if(NODE_EXECUTABLE)
   add_test(NAME viewer_rehearsal
            COMMAND ${NODE_EXECUTABLE} --test ${CMAKE_CURRENT_SOURCE_DIR}/rehearsal.test.mjs
            WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
   set_tests_properties(viewer_rehearsal PROPERTIES
     ENVIRONMENT "ARABESQUE_BIN=$<TARGET_FILE:arabesque>;ARABESQUE_REHEARSAL_ARTIFACTS=${CMAKE_BINARY_DIR}/artifacts/rehearsal;ARABESQUE_REHEARSAL_SIZES=1024x768,768x1024;ARABESQUE_REHEARSAL_SCORES=01,04,08"
-    LABELS "viewer;node;long" TIMEOUT 480 RUN_SERIAL TRUE)
+    LABELS "viewer;node;long" TIMEOUT 600 RUN_SERIAL TRUE)
 endif()

@@ -1,13 +1,19 @@
 // The rehearsal page as a dancer and a teacher use it on a studio tablet (issue 14's "How to
 // know"), in Chromium with touch at the tablet sizes, against the real `arabesque serve`:
-//  - nothing in the layout moves during 10 s of playback (every control's and the stage's box);
-//  - the dancers' silhouette (the skinned mesh, projected) spans >= 80 % of the stage's height at
-//    the default framing; the close-ups frame the feet and the arms; two fingers zoom;
+//  - nothing in the layout moves during 10 s of playback (every control's and the stage's box),
+//    and the camera stays still (it frames the whole piece);
+//  - the default view frames the whole piece: at every key pose of a solo and two duets the camera
+//    is where it was, every dancer whole in the picture, the labels apart, and the dancers'
+//    silhouette over the piece (the skinned mesh, projected) spans >= 80 % of the stage's height;
+//    the close-ups frame the feet and the arms; two fingers zoom;
 //  - a duet's name labels never overlap and every view shows both dancers;
 //  - a paused room makes no WebGL draw call in 3 s;
 //  - the count-in of a 3/4 bar at 72 bpm lasts 2.5 s +- 50 ms with the CPU throttled 4x;
 //  - the Benesh stave of every bundled score (a frame per key pose, the current one following
 //    playback, a tap on a frame seeks there), screenshots kept in build/artifacts/rehearsal/;
+//  - the head, body and place signs drawn wherever the service's notation has them;
+//  - offline: the service worker keeps every file the page loaded and no API data; the room page
+//    opens without the network and reconnects when it returns;
 //  - the controls in words, the loop range labelled, a viewer told who leads;
 //  - the web app manifest and icons, every request to the service itself, and the room protocol's
 //    decoder served by the service as it was built (proto/js, never a copy).
@@ -218,6 +224,7 @@ for (const [width, height] of SIZES) {
     await page.waitForFunction(() => window.__arabesque.sample.playing);
     await page.waitForTimeout(300); // the buttons' press feedback (a 0.97 scale) is over
     const first = await boxes();
+    const camera0 = await cameraAt(page);
     let worst = { d: 0, sel: '' };
     let samples = 0;
     const t0 = await page.evaluate(() => window.__arabesque.sample.scoreTime);
@@ -237,10 +244,13 @@ for (const [width, height] of SIZES) {
       await page.waitForTimeout(100);
     }
     const t1 = await page.evaluate(() => window.__arabesque.sample.scoreTime);
-    console.log(`# ${width}×${height}: ${samples} layouts in 10 s of playback (score ${t0.toFixed(2)} → ${t1.toFixed(2)} s, counts shown ${[...counts].join(', ')}); largest move ${worst.d.toFixed(2)} px (${worst.sel || '-'})`);
+    const camera1 = await cameraAt(page);
+    const cameraMoved = Math.max(...camera1.map((c, i) => Math.abs(c - camera0[i])));
+    console.log(`# ${width}×${height}: ${samples} layouts in 10 s of playback (score ${t0.toFixed(2)} → ${t1.toFixed(2)} s, counts shown ${[...counts].join(', ')}); largest move ${worst.d.toFixed(2)} px (${worst.sel || '-'}); camera moved ${(cameraMoved * 1000).toFixed(1)} mm`);
     assert.ok(t1 - t0 > 8, `it played: ${t0} → ${t1}`);
     assert.ok([...counts].some((c) => / and$/.test(c)), 'the "and" counts were shown too');
     assert.ok(worst.d <= 0.5, `${worst.sel} moved ${worst.d} px while playing`);
+    assert.ok(cameraMoved < 0.005, `the camera frames the whole piece and stays put while playing (moved ${cameraMoved} m)`);
     await page.screenshot({ path: join(artifacts, `playing-${width}x${height}.png`) });
     assert.deepEqual(errors, []);
   });
@@ -248,22 +258,83 @@ for (const [width, height] of SIZES) {
 
 // ---- 2. the dancer large, close-ups, pinch ----------------------------------------------------
 
+// The default view frames the space the dancers take over the whole piece: the camera stays put
+// from one key pose to the next, every dancer is whole in the picture at each of them, and the
+// dancers' silhouette over the piece (from the lowest to the highest skinned vertex of any dancer
+// at any key pose) spans >= 80 % of the stage's height. Solo and duets, at every size.
+const FRAMED = ['ex-01-port-de-bras', 'ex-08-canon-for-two', 'duet'];
+
+/** The camera's position and target (metres). */
+const cameraAt = (page) => page.evaluate(() => {
+  const st = window.__arabesque.room.studio;
+  return [...st.camera.position.toArray(), ...st.controls.target.toArray()];
+});
+
+/** The name labels' boxes (page px) and whether they are shown. */
+const labelBoxes = (page) => page.$$eval('.name-label', (els) => els.map((e) => {
+  const r = e.getBoundingClientRect();
+  return { hidden: e.hidden, x: r.x, y: r.y, width: r.width, height: r.height };
+}));
+
+/** Seeks the room to score time t and waits until the stage has drawn that pose. */
+async function showTime(page, t) {
+  const drawn = await page.evaluate(() => window.__arabesque.draws);
+  await send(page, { type: 'seek', time: t });
+  await waitTime(page, t);
+  await page.waitForFunction((n) => window.__arabesque.draws > n, drawn, { timeout: 10000 }).catch(() => {});
+  await page.evaluate(() => new Promise((r) => requestAnimationFrame(() => requestAnimationFrame(r))));
+}
+
 for (const [width, height] of SIZES) {
-  test(`${width}×${height}: the dancer's silhouette spans at least 80 % of the stage's height`, async () => {
-    const id = await newRoom('ex-01-port-de-bras');
-    const { page, errors } = await openPage(roomPath(id), { width, height });
-    await waitReady(page);
-    await send(page, { type: 'seek', time: 0 });
-    await waitTime(page, 0);
-    await waitSettled(page);
-    const s = await silhouettes(page);
-    const d = s.dancers[0];
-    const share = (d.maxY - d.minY) / s.h;
-    console.log(`# ${width}×${height}: silhouette ${(d.maxY - d.minY).toFixed(0)} of ${s.h} px = ${(share * 100).toFixed(1)} %`);
-    assert.ok(share >= 0.8, `the silhouette spans ${(share * 100).toFixed(1)} % of the stage's height`);
-    assert.ok(d.minY >= 0 && d.maxY <= s.h && d.minX >= 0 && d.maxX <= s.w, `the whole dancer is in view: ${JSON.stringify(d)}`);
-    await page.screenshot({ path: join(artifacts, `framing-${width}x${height}.png`) });
-    assert.deepEqual(errors, []);
+  test(`${width}×${height}: the default view frames the whole piece; the silhouette spans at least 80 % of the stage's height`, async () => {
+    for (const score of FRAMED) {
+      const id = await newRoom(scoreIds[score] || score);
+      const { page, errors, context } = await openPage(roomPath(id), { width, height });
+      await waitReady(page);
+      await send(page, { type: 'seek', time: 0 });
+      await waitTime(page, 0);
+      await waitSettled(page);
+      const keyTimes = await page.evaluate(() => [...new Set(Object.values(window.__arabesque.room.hello.timeline.key_times).flat())].sort((a, b) => a - b));
+      const camera0 = await cameraAt(page);
+      const stage = await page.locator('#stage').boundingBox();
+      let top = Infinity, bottom = -Infinity, least = Infinity, moved = 0, h = 0;
+      for (const t of keyTimes) {
+        await showTime(page, t);
+        const s = await silhouettes(page);
+        h = s.h;
+        assert.ok(s.dancers.length >= 1);
+        const camera = await cameraAt(page);
+        moved = Math.max(moved, ...camera.map((c, i) => Math.abs(c - camera0[i])));
+        let poseTop = Infinity, poseBottom = -Infinity;
+        for (const d of s.dancers) {
+          assert.ok(d.minY >= 0 && d.maxY <= s.h && d.minX >= 0 && d.maxX <= s.w, `${score} at ${t.toFixed(2)} s: every dancer whole in view ${JSON.stringify(d)}`);
+          poseTop = Math.min(poseTop, d.minY);
+          poseBottom = Math.max(poseBottom, d.maxY);
+        }
+        top = Math.min(top, poseTop);
+        bottom = Math.max(bottom, poseBottom);
+        least = Math.min(least, (poseBottom - poseTop) / s.h);
+        const labels = await labelBoxes(page);
+        if (labels.length > 1) {
+          for (const l of labels) {
+            assert.ok(!l.hidden, `${score} at ${t.toFixed(2)} s: every label shown`);
+            assert.ok(l.x >= stage.x - 0.5 && l.y >= stage.y - 0.5 && l.x + l.width <= stage.x + stage.width + 0.5 && l.y + l.height <= stage.y + stage.height + 0.5, `${score}: label inside the stage`);
+          }
+          for (let i = 0; i < labels.length; i++) {
+            for (let j = i + 1; j < labels.length; j++) assert.ok(!overlap(labels[i], labels[j]), `${score} at ${t.toFixed(2)} s: labels overlap ${JSON.stringify(labels)}`);
+          }
+        }
+      }
+      const share = (bottom - top) / h;
+      console.log(`# ${width}×${height} ${score}: ${keyTimes.length} key poses, the dancers' silhouette over the piece ${(bottom - top).toFixed(0)} of ${h} px = ${(share * 100).toFixed(1)} % (the shortest key pose ${(least * 100).toFixed(1)} %); the camera moved ${(moved * 1000).toFixed(1)} mm between key poses`);
+      await showTime(page, keyTimes[Math.floor(keyTimes.length / 2)]);
+      await page.screenshot({ path: join(artifacts, `framing-${score}-${width}x${height}.png`) });
+      assert.ok(share >= 0.8, `${score}: the silhouette spans ${(share * 100).toFixed(1)} % of the stage's height`);
+      assert.ok(moved < 0.005, `${score}: the camera stays put from key pose to key pose (moved ${moved} m)`);
+      assert.deepEqual(errors, [], score);
+      await context.close();
+      contexts.delete(context);
+    }
   });
 }
 
@@ -431,6 +502,22 @@ test('the stave of every bundled score: a frame per key pose, following playback
     assert.ok(info.bars >= new Set(keys.map((k) => k.bar)).size, `${name}: a bar line per bar`);
     assert.ok(info.signs >= 4 * info.frames, `${name}: four extremity signs a frame`);
     for (const k of keys) assert.doesNotMatch(k.words, /\d/, `${name}: plain words, no stave numbers: ${k.words}`);
+    // the head, the body and the place on the stage, drawn from the service's notation: a head or
+    // body sign where it is not square, a plan at the first key pose and where the dancer travels
+    const drawn = await page.evaluate(() => ({
+      head: document.querySelectorAll('#stave .centre.head').length,
+      body: document.querySelectorAll('#stave .centre.body').length,
+      plans: document.querySelectorAll('#stave .plan').length,
+      travels: document.querySelectorAll('#stave .travel').length,
+    }));
+    const bent = (c) => ['tilt', 'turn', 'bend'].some((x) => Math.abs(c[x]) >= 0.02);
+    const placed = keys.filter((k, i) => i === 0 || k.location.x !== keys[i - 1].location.x || k.location.z !== keys[i - 1].location.z || k.location.facing !== keys[i - 1].location.facing);
+    const travelled = keys.filter((k, i) => i > 0 && (k.location.x !== keys[i - 1].location.x || k.location.z !== keys[i - 1].location.z));
+    assert.equal(drawn.head, keys.filter((k) => bent(k.head)).length, `${name}: a head sign wherever the head is not square`);
+    assert.equal(drawn.body, keys.filter((k) => bent(k.body)).length, `${name}: a body sign wherever the body is not square`);
+    assert.equal(drawn.plans, placed.length, `${name}: a plan at the first key pose and at each travel or turn`);
+    assert.equal(drawn.travels, travelled.length, `${name}: a travel line for each travel`);
+    console.log(`# ${name}: ${keys.length} frames, ${info.signs} extremity signs, ${drawn.head} head and ${drawn.body} body signs, ${drawn.plans} places (${drawn.travels} travels)`);
     // following playback: seek to the middle key pose, it is the current frame
     const mid = Math.floor(keys.length / 2);
     await send(page, { type: 'seek', time: info.keyTimes[mid] + 0.01 });
@@ -453,6 +540,59 @@ test('the stave of every bundled score: a frame per key pose, following playback
     await context.close();
     contexts.delete(context);
   }
+});
+
+// ---- 7. offline: the service worker keeps the shell, never the API's data -------------------------------
+
+test('offline: the installed page opens from its service worker without the network, and reconnects when it returns', async () => {
+  const id = await newRoom('ex-01-port-de-bras');
+  const { page, context, errors, requests } = await openPage(roomPath(id), { width: 1024, height: 768 });
+  await waitReady(page);
+  const sw = await page.evaluate(async () => {
+    const reg = await navigator.serviceWorker.ready;
+    return { scope: reg.scope, script: reg.active && reg.active.scriptURL };
+  });
+  assert.equal(sw.scope, `${server.base.replace(/\/$/, '')}/`, 'the worker controls the whole site');
+  assert.ok(sw.script.endsWith('/sw.js'));
+  const head = await fetch(`${server.base}/sw.js`);
+  assert.equal(head.headers.get('content-type'), 'text/javascript; charset=utf-8');
+  assert.equal(head.headers.get('service-worker-allowed'), '/');
+  // the page told the worker what it loaded: every file of the page is kept, no API data
+  const origin = new URL(server.base).origin;
+  const files = [...new Set(requests.filter((u) => u.startsWith(origin)).map((u) => new URL(u).pathname))]
+    .filter((p) => !/^\/(api|ws)\//.test(p) || p === '/api/avatar.glb');
+  await page.waitForFunction(async (want) => {
+    const keys = (await (await caches.open('arabesque-shell-1')).keys()).map((r) => new URL(r.url).pathname);
+    return want.every((p) => keys.includes(p));
+  }, files, { timeout: 20000, polling: 250 }).catch(() => {});
+  const cached = await page.evaluate(async () => (await (await caches.open('arabesque-shell-1')).keys()).map((r) => new URL(r.url).pathname + new URL(r.url).search));
+  const missing = files.filter((p) => !cached.includes(p));
+  console.log(`# offline: ${cached.length} files kept by the worker; the page loaded ${files.length} files`);
+  assert.deepEqual(missing, [], 'every file the page loaded is kept');
+  const live = cached.filter((p) => /^\/(api|ws)\//.test(p) && p !== '/api/avatar.glb');
+  assert.deepEqual(live, [], 'no API data in the cache');
+  // the network gone (the tablet out of the studio's Wi-Fi): the room page still opens, says it
+  // is not connected, and the API is not answered from a stale cache
+  await context.setOffline(true);
+  await page.reload();
+  await page.waitForFunction(() => window.__arabesque && document.getElementById('room') && !document.getElementById('room').hidden, null, { timeout: 15000 });
+  await page.waitForFunction(() => document.getElementById('conn-badge').dataset.status !== 'connected', null, { timeout: 15000 });
+  const apiOffline = await page.evaluate(async () => {
+    try {
+      const r = await fetch('/api/scores');
+      return `answered ${r.status}`;
+    } catch {
+      return 'failed';
+    }
+  });
+  assert.equal(apiOffline, 'failed', 'the API is never answered from the cache');
+  await page.screenshot({ path: join(artifacts, 'offline-1024x768.png') });
+  // the network back: the page joins the room by itself and draws the dancer
+  await context.setOffline(false);
+  await page.waitForFunction(() => document.getElementById('conn-badge').dataset.status === 'connected', null, { timeout: 30000 });
+  await waitReady(page);
+  const unexpected = errors.filter((e) => !/ERR_INTERNET_DISCONNECTED|Failed to fetch|WebSocket|net::|avatar failed|notation:/.test(e));
+  assert.deepEqual(unexpected, []);
 });
 
 // ---- 5. controls that explain themselves -----------------------------------------------------------

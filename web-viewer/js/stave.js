@@ -155,20 +155,20 @@ function drawCentre(g, c, kind, size) {
   const fill = c.bend === 'front' ? 'filled' : 'open';
   let top;
   if (kind === 'head') {
-    const r = size * 0.25;
-    const cy = c.y - size * 0.1;
+    const r = size * 0.3;
+    const cy = c.y - size * 0.08;
     s.append(el('line', { x1: c.x, y1: foot, x2: c.x, y2: cy + r, class: 'centre-neck' }));
     s.append(el('circle', { cx: c.x, cy, r, class: `centre-shape ${fill}` }));
     top = cy - r;
   } else {
-    const w = size * 0.34, h = size * 0.85;
+    const w = size * 0.4, h = size * 0.9;
     s.append(el('rect', { x: c.x - w / 2, y: foot - h, width: w, height: h, rx: size * 0.08, class: `centre-shape ${fill}` }));
     top = foot - h;
   }
   if (c.bend === 'behind') s.append(el('line', { x1: c.x, y1: top - size * 0.12, x2: c.x, y2: foot - size * 0.05, class: 'centre-back' }));
   if (c.turn) {
     const d = c.turn === 'right' ? 1 : -1;
-    const ax = c.x + d * size * 0.36, ay = top + size * 0.22, a = size * 0.17;
+    const ax = c.x + d * size * 0.4, ay = top + size * 0.25, a = size * 0.2;
     s.append(el('path', { d: `M${ax},${ay - a}L${ax + d * a * 1.2},${ay}L${ax},${ay + a}Z`, class: 'centre-turn' }));
   }
   g.append(s);
