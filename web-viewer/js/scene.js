@@ -43,7 +43,7 @@ const MIN_APART_M = 0.7;
 const REACH = { head: 0.2, leftHand: 0.1, rightHand: 0.1 };
 // Beyond the outermost joints of the whole piece's volume: the fingertips past the last finger
 // joint (up), the skin's half width round the joints (across and along the view).
-const PIECE_REACH = { up: 0.03, side: 0.06 };
+const PIECE_REACH = { up: 0.03, side: 0.04 };
 
 export class Studio {
   constructor(container) {
@@ -83,7 +83,8 @@ export class Studio {
     this.focusPart = 'whole';
     this.piece = null; // every dancer's volume over the whole piece (setPieceVolume)
     this.zoom = 1; // pinch or wheel on the stage, 1 = the volume fills the view
-    this.labelPx = 0; // what a duet's name labels need above the heads (setOverlays)
+    this.tools = []; // the view's toolbars over the stage (setOverlays)
+    this.labelPx = 0; // what a duet's name labels need above the heads
     this.v = new THREE.Vector3();
     this.firstPose = true;
     this.tween = null;
@@ -136,11 +137,16 @@ export class Studio {
   }
 
   /**
-   * What lies over the picture: `labelPx` the height a name label needs above a dancer's head
-   * (0: no labels). The volume is framed with room for the labels above the highest head.
+   * What lies over the picture: `tools` the view's toolbars ({x, y, w, h}, stage px), `labelPx`
+   * the height a name label needs above a dancer's head (0: no labels). The volume is framed
+   * clear of the toolbars (below them, or between them, whichever shows it larger), with room
+   * for the labels above the highest head.
    */
-  setOverlays({ labelPx = 0 } = {}) {
-    if (labelPx === this.labelPx) return;
+  setOverlays({ tools = [], labelPx = 0 } = {}) {
+    const same = labelPx === this.labelPx && tools.length === this.tools.length &&
+      tools.every((t, i) => ['x', 'y', 'w', 'h'].every((k) => Math.abs(t[k] - this.tools[i][k]) < 1));
+    if (same) return;
+    this.tools = tools.map((t) => ({ ...t }));
     this.labelPx = labelPx;
     this.dirty = true;
   }
@@ -429,26 +435,43 @@ export class Studio {
       needW = sideways ? size.z : size.x;
       along = sideways ? size.x : size.z;
     }
+    const w = Math.max(1, this.container.clientWidth);
     const h = Math.max(1, this.container.clientHeight);
     // from above, the volume's top (the heads, raised arms) is nearer the camera than the floor
     const lift = top ? Math.max(0, this.box.max.y) : 0;
-    // the camera's distance that fits a volume `height` high and needW wide; k: the picture's px
-    // per metre at the volume's centre
-    const fit = (height) => {
-      const dist = Math.max(height / 2 / Math.tan(fovV / 2), needW / 2 / Math.tan(fovH / 2)) / this.zoom + along / 2 + lift;
+    // the camera's distance that shows a volume `height` high in heightPx of the stage and needW
+    // wide in widthPx; k: the stage's px per metre at the volume's centre
+    const fit = (height, heightPx = h, widthPx = w) => {
+      const dist = Math.max((height * h) / heightPx / 2 / Math.tan(fovV / 2), (needW * w) / widthPx / 2 / Math.tan(fovH / 2)) / this.zoom + along / 2 + lift;
       return { dist, k: h / (2 * Math.tan(fovV / 2) * (dist - along / 2 - lift)) };
     };
     // a duet's name labels go above the highest head: the volume reaches up to them
     let raise = 0;
     if (!top && this.labelPx > 0 && this.focusPart === 'whole') {
       const headY = this.piece ? this.pieceHeadY : Math.max(...this.#headsY());
-      if (Number.isFinite(headY)) {
-        const k = fit(needH).k;
-        raise = Math.max(0, headY + LABEL_ABOVE_HEAD_M + this.labelPx / k - this.box.max.y);
-      }
+      if (Number.isFinite(headY)) raise = Math.max(0, headY + LABEL_ABOVE_HEAD_M + this.labelPx / fit(needH).k - this.box.max.y);
     }
-    const { dist } = fit(needH + raise);
+    const height = needH + raise;
+    // clear of the toolbars: below them at the full width, or between them at the full height
+    const below = Math.max(0, ...this.tools.map((t) => t.y + t.h));
+    let left = 0, right = w;
+    for (const t of this.tools) {
+      if (t.x + t.w / 2 < w / 2) left = Math.max(left, t.x + t.w);
+      else right = Math.min(right, t.x);
+    }
+    const under = fit(height, Math.max(1, h - below), w);
+    const between = right - left > 0.3 * w && !top ? fit(height, h, right - left) : null;
+    const use = between && between.dist < under.dist ? between : under;
+    const metres = 1 / use.k; // per px at the volume's centre
     target.y += raise / 2;
+    if (use === under) {
+      if (!top) target.y += (below * metres) / 2;
+    } else {
+      // the volume in the middle of the band between the toolbars: the view looks beside it
+      const across = new THREE.Vector3().crossVectors(dir, new THREE.Vector3(0, 1, 0)).normalize(); // the view's left
+      target.addScaledVector(across, ((left + right) / 2 - w / 2) * metres);
+    }
+    const { dist } = use;
     return { position: target.clone().addScaledVector(dir, dist), target };
   }
 

@@ -28,11 +28,19 @@ export function mountView(room) {
     }, room.listen);
   }
   on(room, 'mirror', 'click', () => room.setView({ mirror: !room.state.mirror }));
-  // the view's controls are a row above the picture, so nothing lies over the dancers but, in a
-  // duet, their name labels: the camera leaves room for them above the highest head
+  // the view's controls (a row above the picture, style.css), in the picture's px: the camera
+  // frames the dancers clear of any over it, and in a duet with room for the name labels above
+  // the highest head
+  const corners = () => {
+    const host = $('canvas-host').getBoundingClientRect();
+    return [...document.querySelectorAll('.stage-tools')].map((t) => {
+      const r = t.getBoundingClientRect();
+      return { x: r.left - host.left, y: r.top - host.top, w: r.width, h: r.height };
+    }).filter((t) => t.y + t.h > 0 && t.w > 0);
+  };
   const inset = () => {
     const duet = room.hello && room.hello.dancers.length > 1;
-    room.studio.setOverlays({ labelPx: duet ? LABEL_ROW_PX : 0 });
+    room.studio.setOverlays({ tools: corners(), labelPx: duet ? LABEL_ROW_PX : 0 });
   };
   room.signals.hello.add(inset);
   const watch = new ResizeObserver(inset);
@@ -67,7 +75,7 @@ export function mountView(room) {
       sizes = labels.map((l) => ({ w: l.offsetWidth, h: l.offsetHeight }));
     }
     const host = $('canvas-host');
-    const at = placeLabels(room.studio.labelPositions(), sizes, { width: host.clientWidth, height: host.clientHeight });
+    const at = placeLabels(room.studio.labelPositions(), sizes, { width: host.clientWidth, height: host.clientHeight }, corners());
     at.forEach((p, i) => {
       const l = labels[i];
       l.hidden = !p;
