@@ -11,10 +11,10 @@
 //    online a tablet always runs what the service serves now (the decoder must be the one this
 //    build has); the cache answers only when the network fails. A navigation with a query
 //    (/?room=ID&role=...) falls back to the cached page /.
-//  - The API's data (scores, rooms, notation, exports, /metrics) and the room's WebSocket are
-//    never cached nor answered from a cache: the worker does not touch them, so they fail
-//    offline as they would without it. Nothing but a 200 answer to a plain GET without
-//    credentials is stored.
+//  - The API's data (scores, rooms, notation, exports, /metrics, /livez, /readyz) and the room's
+//    WebSocket are never cached nor answered from a cache: the worker does not touch them, so
+//    they fail offline as they would without it. Nothing but a 200 answer to a plain GET
+//    without credentials is stored.
 //  - The page tells the worker what it loaded (message {type: 'cache', urls}) so the modules it
 //    imports are kept even when they are not in SHELL (a module added to the page later).
 const CACHE = 'arabesque-shell-1';
@@ -36,7 +36,7 @@ function cacheable(request) {
   const url = new URL(request.url);
   if (url.origin !== scope.origin) return false;
   if (STATIC_API.has(url.pathname)) return true;
-  return !/^\/(api|ws|metrics|healthz|readyz)(\/|$)/.test(url.pathname);
+  return !/^\/(api|ws|metrics|livez|readyz)(\/|$)/.test(url.pathname);
 }
 
 async function store(cache, request, response) {
