@@ -3,6 +3,9 @@
 import { placeLabels } from '../labels.js';
 import { $, on } from './dom.js';
 
+// A name label's height and the gap under it (style.css .name-label).
+const LABEL_ROW_PX = 30;
+
 export function mountView(room) {
   const menu = (open) => {
     $('camera-presets').hidden = !open;
@@ -25,15 +28,19 @@ export function mountView(room) {
     }, room.listen);
   }
   on(room, 'mirror', 'click', () => room.setView({ mirror: !room.state.mirror }));
-  // the view's controls sit in the stage's top corners, clear of a dancer in the middle; in a
-  // duet the dancers stand below them and a row for the name labels above their heads
-  const corners = () => [...document.querySelectorAll('.stage-tools')].map((t) => ({
-    x: t.offsetLeft, y: t.offsetTop, w: t.offsetWidth, h: t.offsetHeight,
-  }));
+  // the view's controls (a row above the picture, style.css), in the picture's px: the camera
+  // frames the dancers clear of any over it, and in a duet with room for the name labels above
+  // the highest head
+  const corners = () => {
+    const host = $('canvas-host').getBoundingClientRect();
+    return [...document.querySelectorAll('.stage-tools')].map((t) => {
+      const r = t.getBoundingClientRect();
+      return { x: r.left - host.left, y: r.top - host.top, w: r.width, h: r.height };
+    }).filter((t) => t.y + t.h > 0 && t.w > 0);
+  };
   const inset = () => {
     const duet = room.hello && room.hello.dancers.length > 1;
-    const below = Math.max(0, ...corners().map((c) => c.y + c.h));
-    room.studio.setInsetTop(duet ? below + 40 : 0);
+    room.studio.setOverlays({ tools: corners(), labelPx: duet ? LABEL_ROW_PX : 0 });
   };
   room.signals.hello.add(inset);
   const watch = new ResizeObserver(inset);
