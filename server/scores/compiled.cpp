@@ -93,8 +93,10 @@ CompileResult compile(std::string_view text, std::string_view file_name) {
     pj.offset = {skel.offset[j].x, skel.offset[j].y, skel.offset[j].z};
     c->joints.push_back(std::move(pj));
   }
+  for (std::size_t d = 0; d < c->motion.dancer_count(); ++d)
+    c->volumes.push_back(dancer_volume(c->motion, d));
   c->bytes = sizeof(Compiled) + text.size() + c->timeline.bars.size() * sizeof(proto::Bar) +
-             estimated_motion_bytes(c->motion);
+             c->volumes.size() * sizeof(Volume) + estimated_motion_bytes(c->motion);
   out.compiled = std::move(c);
   return out;
 }
@@ -116,7 +118,7 @@ std::string Compiled::poses_json() const {
 }
 
 std::string Compiled::notation_json(std::string_view text) const {
-  return scores::notation_json(score, text, motion, keys);
+  return scores::notation_json(score, text, motion, keys, volumes);
 }
 
 }  // namespace server::scores

@@ -19,6 +19,7 @@
 #include "engine/score/diagnostics.hpp"
 #include "proto/messages.hpp"
 #include "server/rooms/clock.hpp"
+#include "server/scores/volume.hpp"
 
 namespace server::scores {
 
@@ -30,6 +31,9 @@ struct Compiled {
   std::vector<proto::Joint> joints;  // the hello's skeleton
   std::size_t warnings = 0;          // the rules' corrections (not errors)
   std::string title;
+  // Each dancer's volume over the whole score (volume.hpp), computed once at compile time so
+  // that a notation request costs no sampling.
+  std::vector<Volume> volumes;
   // The memory this compiled revision holds, estimated from its parts (within a factor of two
   // of the heap it takes: tests/server/scores/compiled_test.cpp); the service's cache is
   // bounded by it.

@@ -305,7 +305,8 @@ std::string pose_words(const PoseSpec& s, engine::score::Style style) {
 
 std::string notation_json(const engine::score::Score& score, std::string_view text,
                           const engine::motion::Motion& motion,
-                          const std::vector<std::vector<engine::rules::KeyPoseAt>>& keys) {
+                          const std::vector<std::vector<engine::rules::KeyPoseAt>>& keys,
+                          const std::vector<Volume>& volumes) {
   const auto& skeleton = motion.skeleton();
   const auto& timing = motion.timing();
   const auto& preset = engine::rules::preset(score.header.style);
@@ -388,8 +389,8 @@ std::string notation_json(const engine::score::Score& score, std::string_view te
       list.push_back(std::move(entry));
     }
     json entry = {{"id", decl.id}, {"name", decl.name}, {"keys", std::move(list)}};
-    if (d < motion.dancer_count()) {
-      const Volume v = dancer_volume(motion, d);
+    if (d < volumes.size()) {
+      const Volume& v = volumes[d];
       entry["volume"] = {{"min", vec_json(v.min)}, {"max", vec_json(v.max)},
                          {"head_y", round_to(v.head_y, 0.001)}};
     }

@@ -35,6 +35,7 @@
 #include "engine/rules/solver.hpp"
 #include "engine/score/ast.hpp"
 #include "engine/skeleton/skeleton.hpp"
+#include "server/scores/volume.hpp"
 
 namespace server::scores {
 
@@ -43,9 +44,11 @@ std::string pose_words(const engine::rules::PoseSpec& spec, engine::score::Style
 
 // arabesque.notation/1 as JSON text. `text` is the score's source (for the statements' lines);
 // `motion` is the score compiled (its skeleton, timing and every dancer's motion); `keys` are the
-// solved key poses of every dancer (Compiled::keys).
+// solved key poses of every dancer (Compiled::keys); `volumes` each dancer's volume
+// (Compiled::volumes, volume.hpp).
 std::string notation_json(const engine::score::Score& score, std::string_view text,
                           const engine::motion::Motion& motion,
-                          const std::vector<std::vector<engine::rules::KeyPoseAt>>& keys);
+                          const std::vector<std::vector<engine::rules::KeyPoseAt>>& keys,
+                          const std::vector<Volume>& volumes);
 
 }  // namespace server::scores
