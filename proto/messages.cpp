@@ -302,6 +302,21 @@ std::string_view control_type(const ControlBody& b) noexcept {
   return kNames[b.index()];
 }
 
+namespace {
+json music_object(const std::optional<MusicRef>& m, double offset) {
+  if (!m) return nullptr;
+  return {{"url", m->url},
+          {"etag", m->etag},
+          {"content_type", m->content_type},
+          {"bytes", m->bytes},
+          {"offset", offset}};
+}
+}  // namespace
+
+std::string music_json(const std::optional<MusicRef>& music, double offset) {
+  return dump(json{{"type", "music"}, {"music", music_object(music, offset)}});
+}
+
 std::string hello_json(const Hello& h) {
   json joints = json::array();
   for (const Joint& j : h.skeleton) {
@@ -332,6 +347,7 @@ std::string hello_json(const Hello& h) {
       {"dancers", std::move(dancers)},
       {"timeline",
        {{"duration", h.duration}, {"bars", std::move(bars)}, {"key_times", std::move(key_times)}}},
+      {"music", music_object(h.music, h.music_offset)},
       {"state", state_object(h.state)}};
   return dump(j);
 }

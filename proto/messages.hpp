@@ -117,6 +117,14 @@ struct ScoreRef {
 
 enum class Role { conductor, viewer };
 
+// The recording the room's score is danced to (PUT /api/scores/{id}/music).
+struct MusicRef {
+  std::string url;           // GET it (relative to the page); revalidate with If-None-Match
+  std::string etag;          // the recording's strong ETag
+  std::string content_type;  // audio/mpeg, audio/ogg, ...
+  std::uint64_t bytes = 0;
+};
+
 struct Hello {
   std::string room;
   ScoreRef score;
@@ -127,6 +135,10 @@ struct Hello {
   std::vector<Dancer> dancers;  // the frames' dancer indices index this
   double duration = 0.0;        // length of the score, seconds
   std::vector<Bar> bars;
+  std::optional<MusicRef> music;  // none: the score has no recording
+  // recording time = score time + music_offset (the score's `music at` statement, seconds):
+  // the bars' times already follow the recording's markers
+  double music_offset = 0.0;
   RoomState state;
 };
 
@@ -135,6 +147,8 @@ std::string_view role_name(Role r) noexcept;  // "conductor" | "viewer"
 // ---- server -> client builders -----------------------------------------------------------
 
 std::string hello_json(const Hello& h);
+// {"type": "music", "music": {...} | null}: the room's recording changed (hello's `music`).
+std::string music_json(const std::optional<MusicRef>& music, double offset);
 // `reply_to`: the id of the control message that caused the change, for its sender's copy.
 std::string state_json(const RoomState& s, const ClientId& reply_to = {});
 std::string error_json(const Error& e, const ClientId& reply_to = {});

@@ -50,8 +50,8 @@ configure_file(${CMAKE_CURRENT_BINARY_DIR}/proto_js.cpp.in
 # server_service: the rehearsal service (Beast HTTP + WebSocket, SQLite, rooms).
 add_library(server_service STATIC
   config.cpp io_pool.cpp metrics.cpp process_metrics.cpp service.cpp server.cpp
-  storage/store.cpp scores/compiled.cpp scores/notation.cpp rooms/room.cpp rooms/registry.cpp
-  http/api.cpp http/listener.cpp http/session.cpp http/sha256.cpp ws/session.cpp
+  storage/store.cpp storage/music_sqlite.cpp scores/compiled.cpp scores/notation.cpp rooms/room.cpp rooms/registry.cpp
+  http/api.cpp http/music_api.cpp http/audio_type.cpp http/listener.cpp http/session.cpp http/sha256.cpp ws/session.cpp
   ${CMAKE_CURRENT_BINARY_DIR}/openapi_json.cpp ${CMAKE_CURRENT_BINARY_DIR}/proto_js.cpp)
 target_include_directories(server_service PUBLIC ${PROJECT_SOURCE_DIR})
 set_source_files_properties(metrics.cpp PROPERTIES COMPILE_DEFINITIONS

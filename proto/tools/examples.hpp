@@ -99,6 +99,10 @@ inline Hello hello() {
   h.dancers = {{"A", "Odette", {0.0, 0.5, 1.0, 2.0, 3.5}}, {"B", "Siegfried", {0.0, 1.0, 2.5}}};
   h.duration = 6.0;
   h.bars = {{1, 0.0, 1.5, 3}, {2, 1.5, 1.5, 3}, {3, 3.0, 1.5, 3}, {4, 4.5, 1.5, 3}};
+  h.music = MusicRef{"/api/scores/s-12/music",
+                     "\"9f86d081884c7d659a2feaa0c55ad015a3bf4f1b2b0b822cd15d6c15b0f00a08\"",
+                     "audio/ogg", 1048576};
+  h.music_offset = 12.35;
   h.state.seq = 12;
   h.state.at_us = 1'718'000'000'123'456ull;
   h.state.playing = true;

@@ -340,6 +340,7 @@ Response create_room(Service& s, const Request& req) {
       s.io.context(shard).get_executor(), new_id("r-"),
       proto::ScoreRef{rev->id, rev->revision, rev->title}, compiled, tick, s.metrics,
       static_cast<double>(shard) / static_cast<double>(s.io.size()));
+  if (const auto meta = s.store->music_meta(rev->id)) room->set_music(music_ref(rev->id, *meta));
   if (!s.rooms.add(room))
     return problem_for(req, 503, "Service Unavailable",
                        "the service has its maximum number of rooms (" +
@@ -386,6 +387,7 @@ Response problem(unsigned status, std::string_view title, std::string_view detai
 }
 
 std::size_t body_limit(const Match& m) {
+  if (m.spec && m.spec->music_body) return kMaxMusicBody;
   return m.spec && m.spec->score_body ? kMaxScoreBody : kMaxOtherBody;
 }
 
@@ -764,6 +766,10 @@ Response respond(Service& s, const Request& req, const Match& m) {
       }
       case Route::static_file:
         return static_file(s, req, m);
+      case Route::score_music_get:
+      case Route::score_music_put:
+      case Route::score_music_delete:
+        return music(s, req, m);
       default:
         break;
     }
@@ -781,7 +787,8 @@ Response respond(Service& s, const Request& req, const Match& m) {
 
 Response handle(Service& s, const Request& req, const Match& m) {
   Response res = respond(s, req, m);
-  if (req.method() == bhttp::verb::head) {
+  if (req.method() == bhttp::verb::head && !res.body().empty()) {
+    // (a route that answers HEAD without reading its body has set Content-Length itself)
     const auto size = res.body().size();
     res.body().clear();
     res.content_length(size);

@@ -36,6 +36,7 @@ using Request = bhttp::request<bhttp::string_body>;
 using Response = bhttp::response<bhttp::string_body>;
 
 inline constexpr std::size_t kMaxScoreBody = 4u * 1024u * 1024u;  // POST/PUT /api/scores
+inline constexpr std::size_t kMaxMusicBody = 64u * 1024u * 1024u;  // PUT /api/scores/{id}/music
 inline constexpr std::size_t kMaxOtherBody = 64u * 1024u;         // every other request
 inline constexpr std::size_t kMaxHeaderBytes = 16u * 1024u;       // request line + headers
 
@@ -53,6 +54,7 @@ inline constexpr std::string_view kProblemTooLarge = "urn:arabesque:problem:too-
 inline constexpr std::string_view kProblemUnsupportedMediaType =
     "urn:arabesque:problem:unsupported-media-type";
 inline constexpr std::string_view kProblemInvalidScore = "urn:arabesque:problem:invalid-score";
+inline constexpr std::string_view kProblemInvalidAudio = "urn:arabesque:problem:invalid-audio";
 inline constexpr std::string_view kProblemExportTooLong = "urn:arabesque:problem:export-too-long";
 inline constexpr std::string_view kProblemUpgradeRequired =
     "urn:arabesque:problem:upgrade-required";
@@ -81,9 +83,23 @@ Response handle(Service& s, const Request& req, const Match& m);
 std::optional<Response> check_access(const Service& s, const Request& req, bool write,
                                      std::string_view query_token = {});
 
-// The body limit of a routed request: kMaxScoreBody where its table row takes a score, else
-// kMaxOtherBody.
+// The body limit of a routed request: kMaxMusicBody where its table row takes a recording,
+// kMaxScoreBody where it takes a score, else kMaxOtherBody.
 std::size_t body_limit(const Match& m);
+
+// The music routes (server/http/music_api.cpp), GET/HEAD/PUT/DELETE /api/scores/{id}/music:
+//  - PUT stores the body as the score's recording (201 the first time, 200 when it replaces
+//    one; only after the commit). Its Content-Type must be one of canonical_audio_type()'s
+//    (else 415) and agree with the bytes' magic (audio_type.hpp), else 422 kProblemInvalidAudio
+//    naming both; at most kMaxMusicBody bytes (413).
+//  - GET answers the bytes with a strong ETag (the SHA-256), Cache-Control: no-cache and
+//    Accept-Ranges: bytes; If-None-Match with the ETag → 304; one `Range: bytes=` range → 206
+//    with Content-Range (several ranges or a malformed one: the whole body; If-Range honoured),
+//    past the end → 416 with Content-Range: bytes */SIZE. HEAD reads nothing from the store.
+//  - DELETE → 204. Unknown score, or a score without music: 404 saying which.
+Response music(Service& s, const Request& req, const Match& m);
+// The hello's description of a stored recording.
+proto::MusicRef music_ref(const std::string& score_id, const storage::MusicMeta& meta);
 
 // The request head, checked before anything else is done with it; a refusal (to be sent with
 // the connection closed) or nullopt:

@@ -49,6 +49,9 @@ enum class Route {
   room_get,
   room_delete,
   room_socket,  // GET /ws/rooms/{id}, a WebSocket upgrade
+  score_music_get,     // GET/HEAD /api/scores/{id}/music: the score's recording
+  score_music_put,     // PUT /api/scores/{id}/music
+  score_music_delete,  // DELETE /api/scores/{id}/music
   static_file,  // GET/HEAD of the viewer's files (Match::file)
 };
 
@@ -74,6 +77,7 @@ struct RouteSpec {
   bool score_body = false;     // the body is a score (kMaxScoreBody), else kMaxOtherBody
   std::string_view query;      // the query keys it takes, comma-separated; others: bad_request
   bool answered_inline = false;  // cheap and non-blocking: answered on the I/O thread
+  bool music_body = false;       // the body is a recording (kMaxMusicBody)
 };
 
 // The table, in the order the OpenAPI document lists the routes.

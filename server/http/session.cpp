@@ -142,7 +142,7 @@ void Session::do_read() {
   if (draining_) return close();
   parser_.emplace();
   parser_->header_limit(static_cast<std::uint32_t>(kMaxHeaderBytes));
-  parser_->body_limit(kMaxScoreBody);  // the largest; the route's limit is set after the header
+  parser_->body_limit(kMaxMusicBody);  // the largest; the route's limit is set after the header
   idle_ = true;
   if (idle_since_us_.load(std::memory_order_relaxed) == 0) idle_since_us_ = steady_us();
   stream_.expires_after(reserve_ || connections_.under_pressure() ? kPressureReadTimeout
@@ -165,7 +165,7 @@ void Session::on_header(beast::error_code ec, std::size_t) {
   if (ec) {
     if (ec == beast::http::error::body_limit)
       return send(problem(413, "Content Too Large",
-                          "the body is limited to " + std::to_string(kMaxScoreBody) + " bytes", 11,
+                          "the body is limited to " + std::to_string(kMaxMusicBody) + " bytes", 11,
                           false));
     if (ec == beast::http::error::header_limit)
       return send(problem(431, "Request Header Fields Too Large",

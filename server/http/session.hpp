@@ -6,8 +6,9 @@
 // (server::http::handle) runs on the worker pool and its response is posted back to the shard.
 // shared_from_this keeps the session alive while an operation is pending.
 //
-// Limits: request line + headers kMaxHeaderBytes (431 past it), body kMaxScoreBody for
-// POST/PUT /api/scores and kMaxOtherBody otherwise (413); kReadTimeout to read a request head
+// Limits: request line + headers kMaxHeaderBytes (431 past it), body kMaxMusicBody for
+// PUT /api/scores/{id}/music, kMaxScoreBody for POST/PUT /api/scores and kMaxOtherBody
+// otherwise (413; a Content-Length past the route's limit is refused before any body is read); kReadTimeout to read a request head
 // (kPressureReadTimeout while kPressureConnections or more are open), kBodyTimeout for its body
 // (the connection is closed).
 //

@@ -24,6 +24,7 @@ struct Timeline {
   double duration = 0.0;               // seconds, >= 0
   std::vector<proto::Bar> bars;        // bar i+1 at index i; never empty
   std::vector<proto::Dancer> dancers;  // the hello's dancers; never empty
+  double music_offset = 0.0;           // recording time of score time 0 (the hello's music)
   double bar_start(int bar) const;     // bar in 1..bars.size()
   double bar_end(int bar) const;
 };

@@ -40,6 +40,13 @@ bool Registry::remove(const std::string& id, std::uint16_t code) {
   return true;
 }
 
+void Registry::set_music(const std::string& score_id,
+                         const std::optional<proto::MusicRef>& music) {
+  std::lock_guard lock(mu_);
+  for (const auto& [id, room] : rooms_)
+    if (room->score_id() == score_id) room->set_music(music);
+}
+
 void Registry::remove_score(const std::string& score_id) {
   std::vector<std::shared_ptr<Room>> gone;
   {

@@ -26,6 +26,8 @@ class Registry {
   bool remove(const std::string& id, std::uint16_t code);
   // Removes and closes every room of a score (the score was deleted): 4100.
   void remove_score(const std::string& score_id);
+  // Gives every room of a score its (new, or no) recording.
+  void set_music(const std::string& score_id, const std::optional<proto::MusicRef>& music);
   // Closes every room (shutdown): 1001.
   void close_all(std::uint16_t code);
 

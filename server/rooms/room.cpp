@@ -136,12 +136,25 @@ void Room::join(std::shared_ptr<Peer> peer, proto::Role role) {
     h.dancers = self->compiled_->timeline.dancers;
     h.duration = self->compiled_->timeline.duration;
     h.bars = self->compiled_->timeline.bars;
+    h.music = self->music_;
+    h.music_offset = self->compiled_->timeline.music_offset;
     h.state = self->clock_.state();
     h.state.time = self->clock_.time_at(self->now_us());
     h.state.at_us = std::max(h.state.at_us, self->now_us());
     peer->deliver_text(std::make_shared<const std::string>(proto::hello_json(h)));
     self->members_.push_back({peer, peer.get()});
     self->update_info();
+  });
+}
+
+void Room::set_music(std::optional<proto::MusicRef> music) {
+  net::post(strand_, [self = shared_from_this(), music = std::move(music)] {
+    self->music_ = music;
+    if (self->closed_) return;
+    const auto text = std::make_shared<const std::string>(
+        proto::music_json(self->music_, self->compiled_->timeline.music_offset));
+    for (const auto& m : self->members_)
+      if (auto p = m.peer.lock()) p->deliver_text(text);
   });
 }
 

@@ -77,6 +77,8 @@ class Room : public std::enable_shared_from_this<Room> {
   // A parsed control message from a conductor: checked against the score, applied, answered
   // (the sender's state copy carries the message's id; errors go to the sender only).
   void control(std::shared_ptr<Peer> from, proto::Control c);
+  // The score's recording for the hello (none: no music); the members get a `music` message.
+  void set_music(std::optional<proto::MusicRef> music);
   // Closes every member with `code` and stops ticking.
   void close(std::uint16_t code, std::string reason);
 
@@ -107,6 +109,7 @@ class Room : public std::enable_shared_from_this<Room> {
   Metrics& metrics_;
   Clock clock_;
   std::vector<Member> members_;
+  std::optional<proto::MusicRef> music_;
   std::uint32_t frame_index_ = 0;
   bool discontinuity_ = true;  // the first frame
   double last_time_ = 0.0;

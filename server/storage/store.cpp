@@ -106,6 +106,14 @@ CREATE TABLE IF NOT EXISTS revisions (
   text TEXT NOT NULL,
   PRIMARY KEY (score_id, revision)
 );
+CREATE TABLE IF NOT EXISTS music (
+  score_id TEXT PRIMARY KEY REFERENCES scores(id) ON DELETE CASCADE,
+  content_type TEXT NOT NULL,
+  size INTEGER NOT NULL,
+  sha256 TEXT NOT NULL,
+  created_us INTEGER NOT NULL,
+  bytes BLOB NOT NULL
+);
 )sql";
 
 std::uint32_t be32(const unsigned char* p) {
@@ -162,6 +170,10 @@ auto Store::guarded(F&& f) {
     }
     throw;
   }
+}
+
+void Store::locked(const std::function<void()>& f) {
+  guarded([&] { f(); });
 }
 
 void Store::after_write() {

@@ -21,11 +21,13 @@
 #include <atomic>
 #include <cstdint>
 #include <filesystem>
+#include <functional>
 #include <memory>
 #include <mutex>
 #include <optional>
 #include <stdexcept>
 #include <string>
+#include <string_view>
 #include <vector>
 
 struct sqlite3;
@@ -58,6 +60,14 @@ struct StoreOptions {
 
 inline constexpr double kQuotaDatabaseShare = 0.45;
 
+// A score's stored recording (see the music block of Store).
+struct MusicMeta {
+  std::string content_type;     // canonical media type ("audio/mpeg", ...)
+  std::uint64_t size = 0;       // bytes
+  std::string sha256;           // lower-case hex of the bytes' SHA-256 (the HTTP ETag's value)
+  std::int64_t created_us = 0;  // CLOCK_REALTIME of the commit, microseconds since the epoch
+};
+
 class Store {
  public:
   // Opens (creating if needed) `dir`/arabesque.db. Throws StoreError.
@@ -78,6 +88,23 @@ class Store {
   std::vector<Revision> list();
   // Removes the score and all its revisions; false when it did not exist.
   bool remove(const std::string& id);
+
+  // ---- music: one recording per score (implemented in server/storage/music_sqlite.cpp) ----
+  // Stored with the scores' guarantees (one transaction, returned after the commit); the
+  // recording goes with its score's deletion and counts against the quota. Throws StoreError.
+  // Stores (or replaces) the recording of score `id`; false when there is no such score.
+  bool put_music(const std::string& id, const std::string& content_type, std::string_view bytes,
+                 const std::string& sha256_hex);
+  // The recording's description; nullopt when the score has none (or does not exist).
+  std::optional<MusicMeta> music_meta(const std::string& id);
+  // Bytes [offset, offset + length) of the recording, clipped to its end, read incrementally
+  // (a range never loads the whole recording); nullopt when the score has no recording.
+  std::optional<std::string> read_music(const std::string& id, std::uint64_t offset,
+                                        std::uint64_t length);
+  // Removes the recording; false when there was none.
+  bool remove_music(const std::string& id);
+  // ---- end of music ----
+
   // True when the database answers a trivial query and no corruption was seen. Never waits for
   // a write in progress (a busy store is a healthy one).
   bool healthy();
@@ -89,6 +116,8 @@ class Store {
   template <class F>
   auto guarded(F&& f);  // runs f under the mutex; records a corruption
   void after_write();   // the WAL checkpoint of a store with a quota
+  // guarded() for the store's other translation units (music_sqlite.cpp)
+  void locked(const std::function<void()>& f);
   sqlite3* db_;
   const std::string path_;
   const bool quota_;

@@ -224,3 +224,18 @@ TEST(Messages, ErrorCodeNamesAreUnique) {
 }
 
 }  // namespace
+
+TEST(Messages, MusicMessageAndTheHellosMusic) {
+  const json none = json::parse(proto::music_json(std::nullopt, 3.0));
+  EXPECT_EQ(none.at("type"), "music");
+  EXPECT_TRUE(none.at("music").is_null());
+  const proto::MusicRef m{"/api/scores/s-1/music", "\"ab\"", "audio/wav", 44};
+  const json some = json::parse(proto::music_json(m, 12.35));
+  EXPECT_EQ(some.at("music").at("url"), "/api/scores/s-1/music");
+  EXPECT_EQ(some.at("music").at("etag"), "\"ab\"");
+  EXPECT_EQ(some.at("music").at("bytes"), 44);
+  EXPECT_DOUBLE_EQ(some.at("music").at("offset").get<double>(), 12.35);
+  proto::Hello h = proto::examples::hello();
+  h.music.reset();
+  EXPECT_TRUE(json::parse(proto::hello_json(h)).at("music").is_null());
+}

@@ -12,6 +12,17 @@ let server;
 before(async () => { server = await startServer(); });
 after(async () => { await server.stop(); });
 
+// A tiny recording whose bytes have the signature of `type` (the service checks it).
+function sampleRecording(type = 'audio/mpeg') {
+  if (type !== 'audio/mpeg') throw new Error(`no sample recording of type ${type}`);
+  return new Uint8Array([0x49, 0x44, 0x33, 4, 0, 0, 0, 0, 0, 0]);  // an ID3v2 tag
+}
+async function putMusic(base, scoreId) {
+  const r = await fetch(`${base}/api/scores/${scoreId}/music`, {
+    method: 'PUT', headers: { 'content-type': 'audio/mpeg' }, body: sampleRecording() });
+  if (r.status !== 201 && r.status !== 200) throw new Error(`PUT music: ${r.status}`);
+}
+
 test('the document validates as OpenAPI 3', async () => {
   const doc = JSON.parse(readFileSync(DOC_PATH, 'utf8'));
   const api = await SwaggerParser.validate(doc);
@@ -36,7 +47,9 @@ test('every documented operation is answered with a documented status', async ()
       const url = path.replace('{id}', path.includes('/rooms/') ? room.id : score.id);
       const init = { method: method.toUpperCase(), headers: {} };
       const content = op.requestBody && Object.keys(op.requestBody.content)[0];
+      if (path.endsWith('/music') && method !== 'put') await putMusic(server.base, score.id);
       if (content === 'text/plain') init.body = SAMPLE_SCORE;
+      if (content && content.startsWith('audio/')) init.body = sampleRecording(content);
       if (content === 'application/json') init.body = JSON.stringify({ score_id: score.id });
       if (content) init.headers['content-type'] = content;
       const res = await fetch(`${server.base}${url}`, init);
@@ -83,6 +96,7 @@ test('every operation has a unique operationId and declares its security', () =>
 test('HEAD is answered wherever GET is documented, with the same status and no body', async () => {
   const doc = JSON.parse(readFileSync(DOC_PATH, 'utf8'));
   const { score, room } = await createRoom(server.base);
+  await putMusic(server.base, score.id);
   for (const [path, item] of Object.entries(doc.paths)) {
     if (!item.get) continue;
     const url = path.replace('{id}', path.includes('/rooms/') ? room.id : score.id);
