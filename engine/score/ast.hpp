@@ -223,6 +223,19 @@ struct Tempo {
   SourcePos pos;
 };
 
+// Where the score meets its recording (`music` statements, bmn-text.md §3.1).
+struct MusicMarker {
+  std::uint32_t bar = 1;
+  double count = 1.0;
+  double time = 0.0;  // seconds of the recording
+  SourcePos pos, count_pos, time_pos;
+};
+struct MusicAlignment {
+  double offset = 0.0;  // seconds of the recording at bar 1 count 1 (`music at T`)
+  SourcePos offset_pos;  // 0:0 when not given
+  std::vector<MusicMarker> markers;  // in source order; checked strictly increasing
+};
+
 struct Meter {
   std::uint32_t counts = 4;  // counts per bar (N in N/M)
   std::uint32_t unit = 4;    // note value of a count (M in N/M)
@@ -244,6 +257,7 @@ struct Header {
   Tempo tempo;                    // default: word = moderate
   Meter meter;
   std::vector<DancerDecl> dancers;  // never empty after parsing: default one dancer "A"
+  MusicAlignment music;             // default: offset 0, no markers
   SourcePos style_pos, turnout_pos, rounded_pos, title_pos;
 };
 

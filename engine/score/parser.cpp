@@ -23,6 +23,9 @@ constexpr std::array<Keyword<RotationDir>, 2> kSideDirs{
 constexpr std::array<Keyword<RotationDir>, 2> kBendDirs{
     {{"forward", RotationDir::forward}, {"back", RotationDir::back}}};
 constexpr std::array<Keyword<int>, 1> kAt{{{"at", 0}}};
+constexpr std::array<Keyword<int>, 1> kCount{{{"count", 0}}};
+constexpr double kMaxMusicSeconds = 86400.0;  // a recording of at most a day
+constexpr std::size_t kMaxMusicMarkers = 10000;
 constexpr std::array<Keyword<int>, 1> kVia{{{"via", 0}}};
 constexpr std::array<Keyword<int>, 1> kBpm{{{"bpm", 0}}};
 
@@ -117,6 +120,8 @@ class Parser {
   bool feet(const Token& kw);
   bool effort(const Token& kw);
   void finish_header();
+  void music_marker(const Token& kw);  // `music bar N [count C] at T`
+  void check_music();                  // the markers against the meter and each other
 
   std::vector<Statement>& target() {
     if (frame_state_ == FrameState::open) return score_.frames.back().statements;
@@ -147,7 +152,7 @@ class Parser {
   std::size_t frame_lines_ = 0;     // `frame` statements read, with or without errors
 
   // Header statements seen (line of the first one; 0 = not seen), indexed by StatementWord.
-  std::array<std::uint32_t, 8> header_line_{};
+  std::array<std::uint32_t, 9> header_line_{};
 
   struct LastFrame {
     bool any = false;
@@ -340,6 +345,7 @@ ParseResult Parser::run() {
 void Parser::finish_header() {
   if (header_done_) return;
   header_done_ = true;
+  check_music();
   auto& dancers = score_.header.dancers;
   if (dancers.empty()) dancers.push_back(DancerDecl{"A", "A", SourcePos{}});
   last_.assign(dancers.size(), LastFrame{});
@@ -470,6 +476,12 @@ void Parser::header_statement(StatementWord w, const Token& kw) {
     return;
   }
   auto& seen = header_line_[static_cast<std::size_t>(w)];
+  const bool marker = w == StatementWord::music && peek().kind == TokenKind::word &&
+                      iequals(peek().text, "bar");
+  if (w == StatementWord::music && marker) {  // markers may repeat; `music at` may not
+    music_marker(kw);
+    return;
+  }
   if (w != StatementWord::dancer && seen != 0) {
     report_at(kw, "second " + quoted(word) + " statement", "at most one",
               "the first is at line " + std::to_string(seen));
@@ -563,6 +575,22 @@ void Parser::header_statement(StatementWord w, const Token& kw) {
       expect_end("meter");
       return;
     }
+    case StatementWord::music: {
+      int unused = 0;
+      if (!keyword(std::span<const Keyword<int>>(kAt), "\"at\"", unused,
+                   "write music at SECONDS, or music bar N [count C] at SECONDS")) {
+        return;
+      }
+      double t = 0;
+      if (!number_in("music offset", 0, kMaxMusicSeconds, false, false, t,
+                     "seconds of the recording from 0 to 86400")) {
+        return;
+      }
+      if (!expect_end("music")) return;
+      h.music.offset = t;
+      h.music.offset_pos = kw.pos;
+      return;
+    }
     case StatementWord::dancer: {
       const Token& t = peek();
       if (t.kind != TokenKind::word) {
@@ -598,6 +626,81 @@ void Parser::header_statement(StatementWord w, const Token& kw) {
     }
     default:
       return;
+  }
+}
+
+void Parser::music_marker(const Token& kw) {
+  auto& markers = score_.header.music.markers;
+  if (markers.size() >= kMaxMusicMarkers) {
+    report_at(kw, "too many music markers",
+              "at most " + std::to_string(kMaxMusicMarkers) + " per score");
+    return;
+  }
+  next();  // `bar`
+  MusicMarker m;
+  m.pos = kw.pos;
+  if (!integer_in("bar number", 1, kMaxBar, m.bar)) return;
+  if (peek().kind == TokenKind::word && iequals(peek().text, "count")) {
+    int unused = 0;
+    keyword(std::span<const Keyword<int>>(kCount), "\"count\"", unused);
+    m.count_pos = peek().pos;
+    if (!number_in("count", 1, 1e6, false, true, m.count, "a count from 1, as in count 2.5"))
+      return;
+  }
+  int unused = 0;
+  if (!keyword(std::span<const Keyword<int>>(kAt), "\"at\"", unused,
+               "write music bar N [count C] at SECONDS, as in music bar 9 at 28.1")) {
+    return;
+  }
+  m.time_pos = peek().pos;
+  if (!number_in("music time", 0, kMaxMusicSeconds, false, false, m.time,
+                 "seconds of the recording from 0 to 86400")) {
+    return;
+  }
+  if (!expect_end("music")) return;
+  markers.push_back(m);
+}
+
+void Parser::check_music() {
+  const auto& h = score_.header;
+  const double counts = h.meter.counts;
+  double prev_beat = 0.0, prev_time = h.music.offset;
+  std::string prev = "bar 1 count 1 (the music offset, at " + number_text(prev_time) + " s)";
+  for (const MusicMarker& m : h.music.markers) {
+    const std::string name = "bar " + std::to_string(m.bar) + " count " + number_text(m.count);
+    if (!(m.count < counts + 1.0)) {
+      report(m.count_pos, number_text(m.count),
+             "count " + number_text(m.count) + " of a music marker is out of range",
+             "a count from 1 up to but not including " + number_text(counts + 1.0) + " in a " +
+                 std::to_string(h.meter.counts) + "/" + std::to_string(h.meter.unit) + " bar");
+      return;
+    }
+    const double beat = (m.bar - 1.0) * counts + (m.count - 1.0);
+    if (!(beat > prev_beat)) {
+      report(m.pos, "music", "the music marker at " + name + " is not after " + prev,
+             "markers later in the score than the one before",
+             "give the markers in the order of the score");
+      return;
+    }
+    if (!(m.time > prev_time)) {
+      report(m.time_pos, number_text(m.time),
+             "the music marker at " + name + " (" + number_text(m.time) +
+                 " s) is not later in the recording than " + prev,
+             "a time after " + number_text(prev_time) + " s");
+      return;
+    }
+    const double bpm = 60.0 * (beat - prev_beat) / (m.time - prev_time);
+    if (bpm < 20.0 || bpm > 300.0) {
+      report(m.time_pos, number_text(m.time),
+             "the music marker at " + name + " makes the tempo since " + prev + " " +
+                 number_text(std::round(bpm * 10.0) / 10.0) + " bpm",
+             "markers that keep the tempo from 20 to 300 bpm",
+             "check the marker's bar, count and time");
+      return;
+    }
+    prev_beat = beat;
+    prev_time = m.time;
+    prev = name + " (at " + number_text(m.time) + " s, line " + std::to_string(m.pos.line) + ")";
   }
 }
 

@@ -105,7 +105,7 @@ constexpr std::array<Keyword<EffortFactor>, 3> kEfforts{{
     {"space", EffortFactor::space},
 }};
 
-constexpr std::array<Keyword<StatementWord>, 32> kStatements{{
+constexpr std::array<Keyword<StatementWord>, 33> kStatements{{
     {"bmn", StatementWord::bmn},
     {"title", StatementWord::title},
     {"style", StatementWord::style},
@@ -114,6 +114,7 @@ constexpr std::array<Keyword<StatementWord>, 32> kStatements{{
     {"tempo", StatementWord::tempo},
     {"meter", StatementWord::meter},
     {"dancer", StatementWord::dancer},
+    {"music", StatementWord::music},
     {"bar", StatementWord::bar},
     {"frame", StatementWord::frame},
     {"right-hand", StatementWord::right_hand},
@@ -257,7 +258,7 @@ HandContact to_hand_contact(ContactWord c) {
 }
 
 bool is_header_statement(StatementWord w) {
-  return static_cast<int>(w) <= static_cast<int>(StatementWord::dancer);
+  return static_cast<int>(w) <= static_cast<int>(StatementWord::music);
 }
 bool is_timeline_statement(StatementWord w) {
   return w == StatementWord::bar || w == StatementWord::frame;

@@ -108,6 +108,7 @@ enum class StatementWord : std::uint8_t {
   tempo,
   meter,
   dancer,
+  music,
   bar,
   frame,
   right_hand,
@@ -134,7 +135,7 @@ enum class StatementWord : std::uint8_t {
   effort,
 };
 std::span<const Keyword<StatementWord>> statement_words();
-bool is_header_statement(StatementWord w);    // bmn .. dancer
+bool is_header_statement(StatementWord w);    // bmn .. music
 bool is_timeline_statement(StatementWord w);  // bar, frame
 bool is_pose_statement(StatementWord w);      // right-hand .. effort
 

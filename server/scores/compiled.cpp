@@ -71,10 +71,14 @@ CompileResult compile(std::string_view text, std::string_view file_name) {
   const score::Score& s = c->score;
   c->title = s.header.title;
   const motion::Timing& timing = c->motion.timing();
-  const double bar_seconds = timing.counts_per_bar * timing.seconds_per_count();
-  for (std::uint32_t b = 1; b <= bar_count; ++b)
-    c->timeline.bars.push_back(proto::Bar{static_cast<int>(b), timing.time_of(b, 1.0), bar_seconds,
+  // bar times follow the score's music markers (engine/motion/timing.hpp)
+  for (std::uint32_t b = 1; b <= bar_count; ++b) {
+    const double start = timing.time_of(b, 1.0);
+    c->timeline.bars.push_back(proto::Bar{static_cast<int>(b), start,
+                                          timing.time_of(b + 1, 1.0) - start,
                                           static_cast<int>(timing.counts_per_bar)});
+  }
+  c->timeline.music_offset = timing.music_offset;
   c->timeline.duration = c->motion.duration();
   for (std::size_t d = 0; d < c->motion.dancer_count(); ++d) {
     const auto& track = c->motion.dancer(d);

@@ -1,3 +1,4 @@
 arabesque_test(motion_timing_test timing_test.cpp LIBS engine_motion)
 arabesque_test(motion_curves_test curves_test.cpp LIBS engine_motion)
 arabesque_test(motion_test motion_test.cpp LIBS engine_motion)
+arabesque_test(motion_music_timing_test music_timing_test.cpp LIBS engine_pipeline)

@@ -63,4 +63,21 @@ TEST(Compiled, AScorePastTheBarLimitIsAnErrorAtItsFrame) {
   EXPECT_NE(r.errors[0].message.find("at most 10000 bars"), std::string::npos) << r.errors[0].message;
 }
 
+TEST(Compiled, TheTimelinesBarsFollowTheMusicMarkers) {
+  // 4/4 at 60 bpm: 4 s a bar as notated; the recording has bar 3 at 2 + 6 s (3 s a bar)
+  const std::string text =
+      "bmn 1\ntempo 60 bpm\nmusic at 2\nmusic bar 3 at 8\nbar 1\nframe at 1\n  feet first\n"
+      "bar 4\nframe at 3\n  feet first\n";
+  const auto r = server::scores::compile(text, "music.bmn");
+  ASSERT_TRUE(r.compiled) << (r.errors.empty() ? "" : r.errors[0].message);
+  const auto& tl = r.compiled->timeline;
+  EXPECT_DOUBLE_EQ(tl.music_offset, 2.0);
+  ASSERT_EQ(tl.bars.size(), 4u);
+  for (int b = 0; b < 4; ++b) {
+    EXPECT_DOUBLE_EQ(tl.bars[b].start, 3.0 * b) << b;
+    EXPECT_DOUBLE_EQ(tl.bars[b].duration, 3.0) << b;
+  }
+  EXPECT_DOUBLE_EQ(tl.duration, 9.0 + 1.5);  // bar 4 count 3
+}
+
 }  // namespace
