@@ -20,8 +20,9 @@ const ARGS = [
   '--use-angle=swiftshader', '--enable-unsafe-swiftshader',
 ];
 
-/** Resolves to {server, browser, web, stop()}; stop() closes the browser and the server. */
-export async function startStudio({ bundled = join(repo, 'scores') } = {}) {
+/** Resolves to {server, browser, web, stop()}; stop() closes the browser and the server.
+ * `args`: more Chromium flags (the music test allows autoplay this way). */
+export async function startStudio({ bundled = join(repo, 'scores'), args = [] } = {}) {
   const vendor = join(repo, 'web-viewer', 'vendor', 'three', 'three.module.js');
   if (!existsSync(vendor)) throw new Error('web-viewer/vendor is missing: run `npm ci` in web-viewer/ (scripts/setup.sh does)');
   const web = mkdtempSync(join(tmpdir(), 'arabesque-viewer-web-'));
@@ -39,7 +40,7 @@ export async function startStudio({ bundled = join(repo, 'scores') } = {}) {
     mkdirSync(join(web, 'avatars'), { recursive: true });
     execFileSync(process.env.ARABESQUE_BIN, ['avatar', '-o', join(web, 'avatars', 'default.glb')]);
     studio.server = await startServer([], { bundled, web });
-    studio.browser = await chromium.launch({ executablePath: CHROMIUM, headless: true, args: ARGS });
+    studio.browser = await chromium.launch({ executablePath: CHROMIUM, headless: true, args: [...ARGS, ...args] });
   } catch (e) {
     await studio.stop();
     throw e;

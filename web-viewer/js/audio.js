@@ -13,14 +13,14 @@ export function audioContext() {
   }
 }
 
-/** A click at audio time `when` (seconds, ctx.currentTime's clock); the accent is higher. Returns
- * its oscillator (stop() it to cancel). */
-export function click(ctx, accent, when = ctx.currentTime) {
+/** A click at audio time `when` (seconds, ctx.currentTime's clock); the accent is higher; `level`
+ * its peak gain. Returns its oscillator (stop() it to cancel). */
+export function click(ctx, accent, when = ctx.currentTime, level = 0.3) {
   const o = ctx.createOscillator();
   const g = ctx.createGain();
   o.frequency.value = accent ? 1320 : 880;
   g.gain.setValueAtTime(0.0001, when);
-  g.gain.exponentialRampToValueAtTime(0.3, when + 0.005);
+  g.gain.exponentialRampToValueAtTime(level, when + 0.005);
   g.gain.exponentialRampToValueAtTime(0.0001, when + 0.09);
   o.connect(g).connect(ctx.destination);
   o.start(when);

@@ -13,6 +13,7 @@
 //   view({preset, mirror})  the camera preset or mirror mode changed
 //   drawn()                 the stage was drawn (labels follow the dancers)
 //   connection({status, detail})
+//   music(music)            the room's recording changed (hello.music, or a music message)
 
 export class Signal {
   #listeners = [];
@@ -37,7 +38,7 @@ export class Signal {
   }
 }
 
-export const SIGNALS = ['hello', 'roomState', 'sample', 'drawn', 'time', 'notation', 'dancer', 'countIn', 'view', 'connection'];
+export const SIGNALS = ['hello', 'roomState', 'sample', 'drawn', 'time', 'notation', 'dancer', 'countIn', 'view', 'connection', 'music'];
 
 export function createSignals() {
   return Object.fromEntries(SIGNALS.map((n) => [n, new Signal()]));
@@ -49,6 +50,8 @@ export function createState() {
     hello: null,
     room: null, // the room's last state message
     scoreTime: 0, // the score time of the pose drawn
+    sampledAt: 0, // performance.now() when it was sampled
+    samplePlaying: false, // the drawn frame's playing flag
     shownTime: 0, // what the readouts show: scoreTime, or the scrubber's drag
     dragging: null, // {time} while the scrubber is dragged
     keyTimes: [], // every dancer's key times, merged

@@ -113,6 +113,9 @@ export class RoomConnection extends EventTarget {
         this.state = m.state;
         this.#settle(m.id, m);
         this.dispatchEvent(new CustomEvent('state', { detail: m.state }));
+      } else if (m.type === 'music') {
+        if (this.hello) this.hello = { ...this.hello, music: m.music };
+        this.dispatchEvent(new CustomEvent('music', { detail: m.music }));
       } else if (m.type === 'error') {
         this.#settle(m.id, m, true);
         this.dispatchEvent(new CustomEvent('servererror', { detail: m }));

@@ -15,6 +15,8 @@ import { mountKeyboard } from './panels/keyboard.js';
 import { mountReadout } from './panels/readout.js';
 import { mountNotation } from './panels/notation.js';
 import { mountView } from './panels/view.js';
+import { mountMusic } from './panels/music.js';
+import { RoomSound } from './music.js';
 
 export class Room {
   /**
@@ -36,11 +38,17 @@ export class Room {
     this.buffer = new FrameBuffer();
     this.studio.setPreset('audience', false);
     this.countIn = createCountIn(this);
+    this.sound = new RoomSound(this);
     for (const mount of [mountHeader, mountTransport, mountThrottles, mountLoop, mountScrubber, mountKeyboard,
-      mountReadout, mountNotation, mountView]) mount(this);
+      mountReadout, mountNotation, mountView, mountMusic]) mount(this);
     this.conn.addEventListener('status', (e) => this.signals.connection.dispatch(e.detail));
     this.conn.addEventListener('hello', (e) => this.#onHello(e.detail));
     this.conn.addEventListener('state', (e) => this.#onState(e.detail));
+    this.conn.addEventListener('music', (e) => {
+      if (!this.state.hello) return;
+      this.state.hello = { ...this.state.hello, music: e.detail };
+      this.signals.music.dispatch(e.detail);
+    });
     this.conn.addEventListener('frame', (e) => {
       this.debug.frames++;
       this.buffer.push(e.detail, performance.now());
@@ -64,6 +72,7 @@ export class Room {
   close() {
     this.running = false;
     this.countIn.cancel();
+    this.sound.close();
     this.aborted.abort();
     this.conn.close();
   }
@@ -154,6 +163,7 @@ export class Room {
     this.state.keyTimes = allKeyTimes(h.timeline.key_times);
     if (first) this.state.dancer = h.dancers[0] ? h.dancers[0].id : null;
     this.signals.hello.dispatch(h);
+    this.signals.music.dispatch(h.music || null);
     this.#onState(h.state);
     if (first) {
       const avatar = this.env.avatar || h.avatar_url || null;
@@ -200,10 +210,13 @@ export class Room {
     if (s) {
       const changed = this.studio.applySample(s);
       this.state.scoreTime = s.scoreTime;
+      this.state.sampledAt = now;
+      this.state.samplePlaying = s.playing;
       this.debug.sample = { frameIndex: s.frameIndex, scoreTime: s.scoreTime, playing: s.playing };
       if (changed) this.signals.sample.dispatch(s);
       this.#showTime();
     }
+    if (s) this.sound.update(now);
     const drew = this.studio.render(now);
     if (drew) {
       this.debug.draws = (this.debug.draws || 0) + 1;

@@ -1,0 +1,188 @@
+// The room's sound in Chromium (web-viewer/js/music.js): a conductor and two viewer tablets on
+// the bundled score 03 with the music scripts/make-music.py synthesises for it. On every tablet
+// the recording's position (the <audio> element's clock, mapped to score time by the hello's
+// offset) agrees with the score time of the frames drawn after play, a seek, a loop's wrap and
+// a tempo of 0.75; without music the metronome's clicks are scheduled on the counts.
+// Autoplay is allowed by a launch flag of this test's browser only.
+// ARABESQUE_MUSIC_DRIFT_SECONDS=60 also plays that long and checks the drift (make music-drift).
+import { test, before, after } from 'node:test';
+import assert from 'node:assert/strict';
+import { execFileSync } from 'node:child_process';
+import { mkdtempSync, readFileSync, rmSync } from 'node:fs';
+import { tmpdir } from 'node:os';
+import { join } from 'node:path';
+
+import { createRoom, repo, startStudio } from './harness.mjs';
+
+const SCORE = 'ex-03-developpes';
+const DRIFT_SECONDS = Number(process.env.ARABESQUE_MUSIC_DRIFT_SECONDS || 0);
+let studio, base, tmp;
+
+before(async () => {
+  studio = await startStudio({ args: ['--autoplay-policy=no-user-gesture-required', '--disable-background-timer-throttling', '--disable-renderer-backgrounding', '--disable-backgrounding-occluded-windows'] });
+  base = studio.server.base;
+  tmp = mkdtempSync(join(tmpdir(), 'arabesque-music-'));
+  const wav = join(tmp, 'music.wav');
+  execFileSync('python3', [join(repo, 'scripts', 'make-music.py'), join(repo, 'scores', '03-developpes.bmn'), wav]);
+  const r = await fetch(`${base}/api/scores/${SCORE}/music`, {
+    method: 'PUT', headers: { 'content-type': 'audio/wav' }, body: readFileSync(wav) });
+  assert.ok(r.status === 201 || r.status === 200, `PUT music: ${r.status} ${await r.text()}`);
+});
+
+after(async () => {
+  await studio.stop();
+  rmSync(tmp, { recursive: true, force: true });
+});
+
+async function tablet(room, role) {
+  // small pages: three software-GL stages share two cores with the service
+  const context = await studio.browser.newContext({ viewport: { width: 480, height: 360 } });
+  const page = await context.newPage();
+  const errors = [];
+  page.on('pageerror', (e) => errors.push(e.message));
+  // the tablet plays aloud (its own choice, kept in localStorage)
+  await page.addInitScript(() => localStorage.setItem('arabesque.sound', JSON.stringify({ aloud: true, metronome: true })));
+  await page.goto(`${base}/?room=${room}&role=${role}&avatar=avatars/default.glb`);
+  await page.waitForFunction(() => {
+    const d = window.__arabesque;
+    return d && d.ready && d.sample && d.renders > 2;
+  }, null, { timeout: 30000 });
+  return { page, context, errors };
+}
+
+/** Samples of (audio position − frames' score time), seconds, on a page over `ms`. */
+async function agreement(page, ms = 1000) {
+  return page.evaluate(async (ms) => {
+    const room = window.__arabesque.room;
+    const out = [];
+    const why = [];
+    const end = performance.now() + ms;
+    while (performance.now() < end) {
+      await new Promise((r) => setTimeout(r, 15));
+      const now = performance.now();
+      const pos = room.sound.position();
+      const el = room.sound.el;
+      if (pos === null || el.paused || el.seeking) {
+        why.push(pos === null ? 'none' : el.paused ? 'paused' : 'seeking');
+        continue;
+      }
+      out.push(pos - room.sound.target(now).t);
+    }
+    out.why = why;
+    return { d: out, why: why.slice(0, 5).join(','), stats: JSON.stringify(room.sound.stats), aloud: room.sound.aloud };
+  }, ms);
+}
+
+const quantile = (xs, q) => {
+  const a = xs.map(Math.abs).sort((x, y) => x - y);
+  return a[Math.min(a.length - 1, Math.floor(a.length * q))];
+};
+const ms = (x) => `${(x * 1000).toFixed(1)} ms`;
+export const report = [];
+
+// The element's clock is read in steps (its currentTime advances with the audio output's
+// buffers), so one reading may be off by a buffer: the median of a few hundred milliseconds of
+// readings must be within 20 ms, and the 90th percentile within 40 ms.
+async function settle(pages, what, wait = 2500) {
+  await new Promise((r) => setTimeout(r, wait));
+  for (const [i, p] of pages.entries()) {
+    const { d, why, stats, aloud } = await agreement(p.page);
+    assert.ok(d.length > 3, `${what}: the music plays on tablet ${i} (${d.length} readings; ${why}; ${stats}; aloud ${aloud})`);
+    const mean = d.reduce((a, b) => a + b, 0) / d.length;
+    const line = `${what}, tablet ${i}: mean ${ms(mean)}, median |e| ${ms(quantile(d, 0.5))}, p90 ${ms(quantile(d, 0.9))}, worst ${ms(quantile(d, 1))} (${d.length} readings)`;
+    report.push(line);
+    assert.ok(quantile(d, 0.5) < 0.02, `${line}: the median is not within 20 ms`);
+    assert.ok(quantile(d, 0.9) < 0.04, `${line}: the 90th percentile is not within 40 ms`);
+  }
+}
+
+test('the music follows the frames on a conductor and two viewers: play, seek, loop wrap, tempo 0.75', async () => {
+  const room = await createRoom(base, SCORE);
+  const conductor = await tablet(room, 'conductor');
+  const viewers = [await tablet(room, 'viewer'), await tablet(room, 'viewer')];
+  const all = [conductor, ...viewers];
+  for (const t of all) {
+    await t.page.waitForFunction(() => window.__arabesque.music && window.__arabesque.music.loaded, null, { timeout: 20000 });
+    const m = await t.page.evaluate(() => window.__arabesque.room.hello.music);
+    assert.equal(m.offset, 1.5);
+  }
+  const send = (m) => conductor.page.evaluate((m) => window.__arabesque.room.conn.send(m), m);
+  await send({ type: 'play' });
+  await settle(all, 'play');
+  await send({ type: 'seek', bar: 5, count: 1 });
+  await settle(all, 'seek to bar 5');
+  // a loop of bar 2 (4 s): play across its wrap-around
+  await send({ type: 'loop', from_bar: 2, to_bar: 2 });
+  await send({ type: 'seek', bar: 2, count: 3 });
+  await new Promise((r) => setTimeout(r, 2600)); // past the wrap at the end of bar 2
+  const wrapped = await conductor.page.evaluate(() => window.__arabesque.room.sound.stats.seeks);
+  assert.ok(wrapped >= 3, 'the music jumped at the seeks and the wrap');
+  await settle(all, 'after the loop wrapped', 300);
+  await send({ type: 'loop', off: true });
+  await send({ type: 'tempo', factor: 0.75 });
+  await settle(all, 'tempo 0.75');
+  console.log(report.join('\n'));
+  const rate = await viewers[0].page.evaluate(() => window.__arabesque.room.sound.el.playbackRate);
+  assert.ok(Math.abs(rate / 0.75 - 1) <= 0.051, `playback rate ${rate} follows the tempo`);
+  assert.equal(await viewers[0].page.evaluate(() => window.__arabesque.room.sound.el.preservesPitch), true);
+  if (DRIFT_SECONDS > 0) {
+    await send({ type: 'seek', bar: 1, count: 1 });
+    await send({ type: 'tempo', factor: 1 });
+    await send({ type: 'loop', from_bar: 1, to_bar: 8 });
+    const drift = [];
+    for (let s = 0; s < DRIFT_SECONDS; s += 5) {
+      await new Promise((r) => setTimeout(r, 4400));
+      for (const t of all) drift.push(...(await agreement(t.page, 600)).d);
+    }
+    const sorted = drift.map(Math.abs).sort((a, b) => a - b);
+    console.log(`drift over ${DRIFT_SECONDS} s on 3 tablets: median ${(sorted[sorted.length >> 1] * 1000).toFixed(1)} ms, ` +
+      `p95 ${(sorted[Math.floor(sorted.length * 0.95)] * 1000).toFixed(1)} ms, worst ${(sorted[sorted.length - 1] * 1000).toFixed(1)} ms`);
+    assert.ok(sorted[Math.floor(sorted.length * 0.95)] < 0.01, 'drift under 10 ms (95th percentile)');
+  }
+  for (const t of all) {
+    assert.deepEqual(t.errors, []);
+    await t.context.close();
+  }
+});
+
+test('without music the metronome clicks on the counts, scheduled on the audio clock', async () => {
+  const room = await createRoom(base, 'ex-01-port-de-bras');
+  const t = await tablet(room, 'conductor');
+  await t.page.evaluate(() => window.__arabesque.room.conn.send({ type: 'tempo', factor: 0.75 }));
+  await t.page.evaluate(() => window.__arabesque.room.conn.send({ type: 'play' }));
+  await t.page.waitForFunction(() => {
+    const d = window.__arabesque;
+    const ctx = d.room.sound.ctx();
+    return (d.clicks || []).length >= 4 && d.clicks.some((c) => c.when > ctx.currentTime);
+  }, null, { timeout: 20000 });
+  const r = await t.page.evaluate(() => {
+    const room = window.__arabesque.room;
+    const ctx = room.sound.ctx();
+    const ts = ctx.getOutputTimestamp();
+    const bars = room.hello.timeline.bars;
+    const counts = [];
+    for (const b of bars) for (let c = 0; c < b.counts; c++) counts.push(b.start + (c * b.duration) / b.counts);
+    // the clicks not yet played (scheduled within the last lookahead), each one's audio time as
+    // performance time by the audio clock now, and the score time the frames show then (the
+    // room's clock at the jitter buffer's render point)
+    const clicks = (window.__arabesque.clicks || []).filter((c) => c.when > ctx.currentTime).map((c) => {
+      const perf = ts.performanceTime + (c.when - ts.contextTime) * 1000;
+      return { s: c.s, when: c.when, framesAt: room.sound.target(perf).t };
+    });
+    const all = (window.__arabesque.clicks || []).map((c) => c.s);
+    return { clicks, all, counts, tempo: room.state.room.tempo };
+  });
+  assert.equal(r.tempo, 0.75);
+  assert.ok(r.all.length >= 4, `clicks were scheduled (${r.all.length})`);
+  for (const s of r.all) {
+    const nearest = Math.min(...r.counts.map((x) => Math.abs(x - s)));
+    assert.ok(nearest < 1e-9, `a click at score time ${s} is on a count`);
+  }
+  assert.ok(r.clicks.length >= 1, 'a click is scheduled ahead');
+  for (const c of r.clicks) {
+    const off = (c.framesAt - c.s) / r.tempo; // seconds of room time
+    assert.ok(Math.abs(off) < 0.005, `the click for score time ${c.s.toFixed(3)} is ${(off * 1000).toFixed(2)} ms off the frames`);
+  }
+  assert.deepEqual(t.errors, []);
+  await t.context.close();
+});

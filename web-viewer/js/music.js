@@ -1,0 +1,290 @@
+// The room's sound on this tablet: the score's recording (hello.music) played in step with the
+// frames drawn, or, without a recording, a metronome on the counts.
+//
+// Target: the score time of the pose drawn now, from the room's clock rather than from the
+// frames themselves (a frame that comes late would make the music stutter): the last states'
+// `time + tempo × (t − at_us)` (modulo the loop, paused at the end) at the server time the
+// jitter buffer draws now (js/playback.js: the clock offset and its delay).
+//
+// Recording: downloaded once per ETag (fetch with If-None-Match revalidates; the bytes become a
+// blob: URL) and played by an <audio> element with preservesPitch, so a tempo of 0.25–1.5 keeps
+// the pitch (the browser's own time-stretching; web-viewer/README.md says why). Recording time
+// = score time + music.offset (proto/README.md, hello.music). Every animation frame the element's position is compared with
+// it: within kHardSeek the playback rate is nudged by at most kMaxNudge (inaudible with the
+// pitch kept) by a proportional-integral rule on the smoothed error (it decays over about
+// kSettle seconds, and the integral takes up a steady rate difference between the audio
+// output's clock and the room's); past kHardSeek (a seek, a loop wrap-around) the element
+// jumps (once: a seek in progress is not restarted unless the room jumped again), aiming ahead
+// by the seek latency it has learnt from the error right after its previous seeks.
+//
+// Metronome: every count (accented on 1, halves when `subdivide`) is scheduled on the
+// AudioContext clock (click() in audio.js) kLookahead seconds ahead, from the mapping of the
+// frames' score time to the audio output clock (getOutputTimestamp); a timer only decides
+// when to schedule the next ones. A seek, wrap-around, pause or tempo change cancels the clicks
+// not yet played and schedules again.
+import { audioContext, click } from './audio.js';
+
+const kHardSeek = 0.12; // s: a larger error jumps
+const kMaxNudge = 0.05; // the playback rate is tempo × (1 ± this) at most
+const kSettle = 0.5; // s: a small error decays over about this long
+const kIntegral = 2.0; // s: the integral term's time constant
+const kSmooth = 0.15; // s: the error's smoothing (the element's clock is read in steps)
+const kRateStep = 0.005; // the nudge's step
+const kRateEvery = 200; // ms between two rate changes
+const kLookahead = 0.25; // s of audio clock scheduled ahead
+const kJump = 0.03; // s: a change of the frames' time this far from the prediction is a jump
+
+export class RoomSound {
+  /** @param room js/room.js's Room (state, signals, hello) */
+  constructor(room) {
+    this.room = room;
+    this.aloud = false; // the tablet plays sound at all (the mute switch)
+    this.metronome = false; // clicks when the score has no recording
+    this.subdivide = false;
+    this.el = null; // the <audio> element of the loaded recording
+    this.etag = null;
+    this.url = null; // its blob: URL
+    this.cache = new Map(); // etag -> Blob, for the page's life (one download per recording)
+    this.clicks = []; // [{s, when, osc}] scheduled, not yet all played
+    this.scheduledUpTo = -Infinity; // score time up to which counts are scheduled
+    this.predicted = null; // {at, t, tempo, playing}: the last target, to tell jumps
+    this.stats = { seeks: 0, nudges: 0, lastError: 0 };
+    this.states = []; // the room's last two states (the older one until the newer is drawn)
+    this.smoothed = null; // the smoothed error, s
+    this.integral = 0; // its integral, s·s (kept across seeks: the clocks' rate difference)
+    this.lastFollow = 0;
+    this.seekLead = 0; // s of recording: a seek's latency, learnt (see #follow)
+    this.afterSeek = false;
+    this.seekedTo = 0;
+    this.rateAt = 0;
+    room.signals.roomState.add((st) => {
+      this.states.push(st);
+      if (this.states.length > 2) this.states.shift();
+    });
+    // the rule runs on its own timer (the page may draw slowly), and after every drawn frame
+    this.timer = setInterval(() => {
+      if (this.room.hello) this.update(performance.now());
+      this.#scheduleClicks();
+    }, 40);
+  }
+
+  close() {
+    clearInterval(this.timer);
+    this.#cancelClicks();
+    if (this.el) this.el.pause();
+    if (this.url) URL.revokeObjectURL(this.url);
+  }
+
+  /** The page's AudioContext (audio.js), or null. */
+  ctx() {
+    return audioContext();
+  }
+
+  get music() {
+    return this.room.hello ? this.room.hello.music || null : null;
+  }
+
+  setAloud(on) {
+    this.aloud = on;
+    if (on) audioContext(); // made (and resumed) in the user's gesture
+    if (!on) {
+      if (this.el) this.el.pause();
+      this.#cancelClicks();
+    }
+    this.update(performance.now());
+  }
+
+  setMetronome(on, subdivide = this.subdivide) {
+    this.metronome = on;
+    this.subdivide = subdivide;
+    this.#cancelClicks();
+    this.update(performance.now());
+  }
+
+  /** The hello's (or a music message's) recording: load it unless this tablet has it. */
+  async load() {
+    const m = this.music;
+    if (!m) {
+      this.#unload();
+      return;
+    }
+    if (m.etag === this.etag && this.el) return;
+    let blob = this.cache.get(m.etag);
+    if (!blob) {
+      const r = await fetch(m.url, { headers: this.etag ? { 'if-none-match': this.etag } : {} });
+      if (r.status === 304 && this.el) return;
+      if (!r.ok) throw new Error(`${m.url}: ${r.status}`);
+      blob = await r.blob();
+      const etag = r.headers.get('etag') || m.etag;
+      this.cache.set(etag, blob);
+    }
+    this.#unload();
+    this.etag = m.etag;
+    this.url = URL.createObjectURL(blob);
+    const el = new Audio();
+    el.preload = 'auto';
+    el.preservesPitch = true;
+    el.src = this.url;
+    await new Promise((resolve, reject) => {
+      el.addEventListener('canplaythrough', resolve, { once: true });
+      el.addEventListener('error', () => reject(new Error(`cannot play ${m.content_type}`)), { once: true });
+    });
+    this.el = el;
+    this.room.debug.music = { etag: this.etag, loaded: true };
+  }
+
+  #unload() {
+    if (this.el) this.el.pause();
+    if (this.url) URL.revokeObjectURL(this.url);
+    this.el = null;
+    this.url = null;
+    this.etag = null;
+  }
+
+  /** The score time drawn at performance time `now` (ms): {t, tempo, playing}. */
+  target(now) {
+    const buf = this.room.buffer;
+    const st = this.room.state;
+    if (buf.offset === null || !this.states.length || !this.room.hello) {
+      return { t: st.scoreTime, tempo: (st.room && st.room.tempo) || 1, playing: !!st.samplePlaying };
+    }
+    const serverMs = performance.timeOrigin + now - buf.offset - buf.delayMs;
+    return this.roomTimeAt(serverMs);
+  }
+
+  /** The room clock's score time at server time `ms` (proto/README.md, the state message). */
+  roomTimeAt(ms) {
+    const [older, newer] = this.states.length > 1 ? this.states : [null, this.states[0]];
+    const s = older && ms < newer.at_us / 1000 ? older : newer;
+    const tempo = s.tempo || 1;
+    if (!s.playing) return { t: s.time, tempo, playing: false };
+    let t = s.time + (tempo * (ms - s.at_us / 1000)) / 1000;
+    const tl = this.room.hello.timeline;
+    if (s.loop) {
+      const a = tl.bars[s.loop.from_bar - 1], b = tl.bars[s.loop.to_bar - 1];
+      const start = a.start, end = b.start + b.duration;
+      if (t >= end && end > start) t = start + ((t - start) % (end - start));
+    } else if (t >= tl.duration) {
+      return { t: tl.duration, tempo, playing: false };
+    }
+    return { t, tempo, playing: true };
+  }
+
+  /** The recording's position as score time now (for the tests and the readout). */
+  position() {
+    return this.el && this.music ? this.el.currentTime - this.music.offset : null;
+  }
+
+  /** Follows the target now (every 40 ms, and after each drawn frame). */
+  update(now) {
+    const g = this.target(now);
+    const p = this.predicted;
+    const jumped = !p || p.playing !== g.playing || p.tempo !== g.tempo ||
+      Math.abs(p.t + (g.playing ? ((now - p.at) / 1000) * g.tempo : 0) - g.t) > kJump;
+    this.predicted = { at: now, ...g };
+    if (jumped) this.#cancelClicks();
+    if (this.el) this.#follow(g, jumped);
+  }
+
+  #follow(g, jumped) {
+    const el = this.el;
+    const rec = g.t + this.music.offset;
+    const inside = rec >= 0 && rec < (el.duration || Infinity);
+    if (!this.aloud || !g.playing || !inside) {
+      if (!el.paused) el.pause();
+      if (inside && Math.abs(el.currentTime - rec) > 0.005 && !el.seeking) el.currentTime = rec;
+      return;
+    }
+    const err = el.currentTime - rec; // > 0: the music is ahead of the dancer
+    this.stats.lastError = err;
+    if (el.paused || jumped || Math.abs(err) > kHardSeek) {
+      if (!el.seeking || jumped) {
+        // aim where the target will be when the seek is done: its lead is learnt from the error
+        // the element shows just after a seek
+        el.currentTime = rec + this.seekLead;
+        this.seekedTo = el.currentTime;
+        this.afterSeek = true;
+        this.stats.seeks++;
+      }
+      el.playbackRate = g.tempo * (1 - Math.max(-kMaxNudge, Math.min(kMaxNudge, this.integral / kIntegral)));
+      this.smoothed = null;
+      this.lastFollow = 0;
+      if (el.paused) el.play().catch(() => {});
+      return;
+    }
+    if (this.afterSeek && el.currentTime > this.seekedTo + 0.02) {  // it has started moving
+      this.afterSeek = false;
+      this.seekLead = Math.max(0, Math.min(0.4, this.seekLead - err));
+      this.stats.seekLead = this.seekLead;
+    }
+    const now = performance.now();
+    const dt = this.lastFollow ? Math.min(0.25, (now - this.lastFollow) / 1000) : 0;
+    this.lastFollow = now;
+    this.smoothed = this.smoothed === null ? err : this.smoothed + (err - this.smoothed) * Math.min(1, dt / kSmooth);
+    const want = -(this.smoothed / kSettle + this.integral / kIntegral);
+    const nudge = Math.max(-kMaxNudge, Math.min(kMaxNudge, want));
+    if (nudge === want) this.integral += this.smoothed * dt; // no wind-up while saturated
+    // a rate change is not free (the time-stretcher restarts): in steps of kRateStep, at most
+    // every kRateEvery
+    const rate = g.tempo * (1 + Math.round(nudge / kRateStep) * kRateStep);
+    if (Math.abs(rate - el.playbackRate) > 1e-9 && now - this.rateAt >= kRateEvery) {
+      el.playbackRate = rate;
+      this.rateAt = now;
+      this.stats.nudges++;
+    }
+  }
+
+  #cancelClicks() {
+    const ctx = this.clicks.length ? audioContext() : null;
+    for (const c of this.clicks) if (!ctx || c.when > ctx.currentTime) c.osc.stop();
+    this.clicks = [];
+    this.scheduledUpTo = -Infinity;
+  }
+
+  /** The counts (and halves) of the timeline in score time [from, to). */
+  #counts(from, to) {
+    const out = [];
+    for (const b of this.room.hello.timeline.bars) {
+      if (b.start + b.duration <= from) continue;
+      if (b.start >= to) break;
+      const step = b.duration / b.counts / (this.subdivide ? 2 : 1);
+      const n = b.counts * (this.subdivide ? 2 : 1);
+      for (let i = 0; i < n; i++) {
+        const s = b.start + i * step;
+        if (s >= from && s < to) out.push({ s, accent: i === 0, half: this.subdivide && i % 2 === 1 });
+      }
+    }
+    return out;
+  }
+
+  #scheduleClicks() {
+    if (!this.aloud || !this.metronome || this.music || !this.room.hello) return;
+    const g = this.predicted;
+    if (!g || !g.playing) return;
+    const ctx = audioContext();
+    if (!ctx || ctx.state !== 'running') return;
+    const now = performance.now();
+    const ts = ctx.getOutputTimestamp();
+    const g2 = this.target(now);
+    // score time s is drawn at performance time now + (s - g2.t) / tempo; the audio output
+    // clock shows contextTime at performanceTime
+    const whenOf = (s) => ts.contextTime + (now + ((s - g2.t) / g2.tempo) * 1000 - ts.performanceTime) / 1000;
+    const from = Math.max(g2.t, this.scheduledUpTo);
+    const to = g2.t + kLookahead * g2.tempo;
+    if (to <= from) return;
+    for (const c of this.#counts(from, to)) {
+      const when = whenOf(c.s);
+      if (when < ctx.currentTime) continue;
+      this.clicks.push({ s: c.s, when, osc: click(ctx, c.accent, when, c.half ? 0.12 : 0.3) });
+    }
+    this.scheduledUpTo = to;
+    this.clicks = this.clicks.filter((c) => c.when > ctx.currentTime - 1);
+    this.room.debug.clicks ||= [];
+    const log = this.room.debug.clicks;
+    for (const c of this.clicks) if (!c.logged) {
+      c.logged = true;
+      log.push({ s: c.s, when: c.when });
+    }
+    if (log.length > 512) log.splice(0, log.length - 512);
+  }
+}
