@@ -49,3 +49,16 @@ if(NODE_EXECUTABLE)
     ENVIRONMENT "ARABESQUE_BIN=$<TARGET_FILE:arabesque>;ARABESQUE_REHEARSAL_ARTIFACTS=${CMAKE_BINARY_DIR}/artifacts/rehearsal;ARABESQUE_REHEARSAL_SIZES=1024x768,768x1024;ARABESQUE_REHEARSAL_SCORES=01,04,08"
     LABELS "viewer;node;long" TIMEOUT 480 RUN_SERIAL TRUE)
 endif()
+
+# The room's sound (tests/viewer/music.test.mjs): a conductor and two viewers with the music
+# scripts/make-music.py synthesises for score 03, the audio against the frames after play, a
+# seek, a loop's wrap and tempo 0.75; the metronome's clicks on the counts. `make music-drift`
+# adds 60 s of playback.
+if(NODE_EXECUTABLE)
+  add_test(NAME viewer_music
+           COMMAND ${NODE_EXECUTABLE} --test ${CMAKE_CURRENT_SOURCE_DIR}/music.test.mjs
+           WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+  set_tests_properties(viewer_music PROPERTIES
+    ENVIRONMENT "ARABESQUE_BIN=$<TARGET_FILE:arabesque>"
+    LABELS "viewer;node;long" TIMEOUT 180 RUN_SERIAL TRUE)
+endif()
