@@ -36,7 +36,7 @@ after(async () => {
 
 async function tablet(room, role) {
   // small pages: three software-GL stages share two cores with the service
-  const context = await studio.browser.newContext({ viewport: { width: 480, height: 360 } });
+  const context = await studio.browser.newContext({ viewport: { width: 240, height: 180 } });
   const page = await context.newPage();
   const errors = [];
   page.on('pageerror', (e) => errors.push(e.message));
@@ -47,10 +47,16 @@ async function tablet(room, role) {
     const d = window.__arabesque;
     return d && d.ready && d.sample && d.renders > 2;
   }, null, { timeout: 30000 });
+  // the frames are still received, buffered and sampled, but not drawn: three software-GL
+  // stages would starve the pages' main threads on two shared cores (what is measured here is
+  // the sound against the frames' clock, not the picture)
+  await page.evaluate(() => {
+    window.__arabesque.room.studio.render = () => false;
+  });
   return { page, context, errors };
 }
 
-/** Samples of (audio position − frames' score time), seconds, on a page over `ms`. */
+/** Readings of (audio position − the frames' score time), seconds, on a page over `ms`. */
 async function agreement(page, ms = 1000) {
   return page.evaluate(async (ms) => {
     const room = window.__arabesque.room;
@@ -66,7 +72,15 @@ async function agreement(page, ms = 1000) {
         why.push(pos === null ? 'none' : el.paused ? 'paused' : 'seeking');
         continue;
       }
-      out.push(pos - room.sound.target(now).t);
+      // the frames' score time: the last sampled frame's (js/playback.js), advanced at the tempo;
+      // not while the jitter buffer is starved (then it holds a late frame: that is the
+      // network's error, not the sound's)
+      const st = room.state;
+      if (!st.samplePlaying || st.sampleStarvedMs > 0) {
+        why.push('starved');
+        continue;
+      }
+      out.push(pos - (st.scoreTime + ((now - st.sampledAt) / 1000) * st.room.tempo));
     }
     out.why = why;
     return { d: out, why: why.slice(0, 5).join(','), stats: JSON.stringify(room.sound.stats), aloud: room.sound.aloud };

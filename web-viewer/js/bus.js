@@ -52,6 +52,7 @@ export function createState() {
     scoreTime: 0, // the score time of the pose drawn
     sampledAt: 0, // performance.now() when it was sampled
     samplePlaying: false, // the drawn frame's playing flag
+    sampleStarvedMs: 0, // how long past the newest frame it was sampled (0: on time)
     shownTime: 0, // what the readouts show: scoreTime, or the scrubber's drag
     dragging: null, // {time} while the scrubber is dragged
     keyTimes: [], // every dancer's key times, merged

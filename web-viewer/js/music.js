@@ -4,7 +4,8 @@
 // Target: the score time of the pose drawn now, from the room's clock rather than from the
 // frames themselves (a frame that comes late would make the music stutter): the last states'
 // `time + tempo × (t − at_us)` (modulo the loop, paused at the end) at the server time the
-// jitter buffer draws now (js/playback.js: the clock offset and its delay).
+// jitter buffer draws now (js/playback.js: the clock offset and its delay), plus the frames'
+// steady offset from it, learnt slowly from the frames drawn on time.
 //
 // Recording: downloaded once per ETag (fetch with If-None-Match revalidates; the bytes become a
 // blob: URL) and played by an <audio> element with preservesPitch, so a tempo of 0.25–1.5 keeps
@@ -30,6 +31,7 @@ const kSettle = 0.5; // s: a small error decays over about this long
 const kIntegral = 2.0; // s: the integral term's time constant
 const kSmooth = 0.15; // s: the error's smoothing (the element's clock is read in steps)
 const kRateStep = 0.005; // the nudge's step
+const kIntegrateBelow = 0.03; // s: larger errors (after a seek) are not integrated
 const kRateEvery = 200; // ms between two rate changes
 const kLookahead = 0.25; // s of audio clock scheduled ahead
 const kJump = 0.03; // s: a change of the frames' time this far from the prediction is a jump
@@ -57,6 +59,7 @@ export class RoomSound {
     this.afterSeek = false;
     this.seekedTo = 0;
     this.rateAt = 0;
+    this.frameBias = 0; // s: the frames' steady offset from the room clock (late ticks, say)
     room.signals.roomState.add((st) => {
       this.states.push(st);
       if (this.states.length > 2) this.states.shift();
@@ -149,7 +152,21 @@ export class RoomSound {
       return { t: st.scoreTime, tempo: (st.room && st.room.tempo) || 1, playing: !!st.samplePlaying };
     }
     const serverMs = performance.timeOrigin + now - buf.offset - buf.delayMs;
-    return this.roomTimeAt(serverMs);
+    const g = this.roomTimeAt(serverMs);
+    if (g.playing) g.t += this.frameBias;
+    return g;
+  }
+
+  /** Learns the frames' steady offset from the room clock (frames on time only). */
+  #learnFrameBias(now) {
+    const st = this.room.state;
+    if (!st.samplePlaying || st.sampleStarvedMs > 0 || now - st.sampledAt > 100) return;
+    const tempo = (st.room && st.room.tempo) || 1;
+    const frames = st.scoreTime + ((now - st.sampledAt) / 1000) * tempo;
+    const room = this.roomTimeAt(performance.timeOrigin + now - this.room.buffer.offset - this.room.buffer.delayMs);
+    if (!room.playing) return;
+    const d = frames - room.t;
+    if (Math.abs(d) < kHardSeek) this.frameBias += (d - this.frameBias) * 0.05;
   }
 
   /** The room clock's score time at server time `ms` (proto/README.md, the state message). */
@@ -177,6 +194,7 @@ export class RoomSound {
 
   /** Follows the target now (every 40 ms, and after each drawn frame). */
   update(now) {
+    if (this.room.buffer.offset !== null && this.states.length) this.#learnFrameBias(now);
     const g = this.target(now);
     const p = this.predicted;
     const jumped = !p || p.playing !== g.playing || p.tempo !== g.tempo ||
@@ -223,7 +241,8 @@ export class RoomSound {
     this.smoothed = this.smoothed === null ? err : this.smoothed + (err - this.smoothed) * Math.min(1, dt / kSmooth);
     const want = -(this.smoothed / kSettle + this.integral / kIntegral);
     const nudge = Math.max(-kMaxNudge, Math.min(kMaxNudge, want));
-    if (nudge === want) this.integral += this.smoothed * dt; // no wind-up while saturated
+    // the integral takes up steady small errors only: no wind-up while saturated or catching up
+    if (nudge === want && Math.abs(this.smoothed) < kIntegrateBelow) this.integral += this.smoothed * dt;
     // a rate change is not free (the time-stretcher restarts): in steps of kRateStep, at most
     // every kRateEvery
     const rate = g.tempo * (1 + Math.round(nudge / kRateStep) * kRateStep);

@@ -212,6 +212,7 @@ export class Room {
       this.state.scoreTime = s.scoreTime;
       this.state.sampledAt = now;
       this.state.samplePlaying = s.playing;
+      this.state.sampleStarvedMs = s.starvedMs;
       this.debug.sample = { frameIndex: s.frameIndex, scoreTime: s.scoreTime, playing: s.playing };
       if (changed) this.signals.sample.dispatch(s);
       this.#showTime();
