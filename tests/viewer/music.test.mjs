@@ -1,8 +1,11 @@
 // The room's sound in Chromium (web-viewer/js/music.js): a conductor and two viewer tablets on
 // the bundled score 03 with the music scripts/make-music.py synthesises for it. On every tablet
 // the recording's position (the <audio> element's clock, mapped to score time by the hello's
-// offset) agrees with the score time of the frames drawn after play, a seek, a loop's wrap and
-// a tempo of 0.75; without music the metronome's clicks are scheduled on the counts.
+// offset) agrees with the score time of the frames (sampled on time by the jitter buffer) after
+// play, a seek, a loop's wrap and a tempo of 0.75: over a second of readings the median within
+// 20 ms and the 90th percentile within 40 ms (one reading of the element's clock may be off by
+// an output buffer). Without music the metronome's clicks are on the counts and, checked by the
+// audio clock later, within 5 ms of the frames' clock.
 // Autoplay is allowed by a launch flag of this test's browser only.
 // ARABESQUE_MUSIC_DRIFT_SECONDS=60 also plays that long and checks the drift (make music-drift).
 import { test, before, after } from 'node:test';
