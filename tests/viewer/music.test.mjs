@@ -44,7 +44,7 @@ async function tablet(room, role) {
   const errors = [];
   page.on('pageerror', (e) => errors.push(e.message));
   // the tablet plays aloud (its own choice, kept in localStorage)
-  await page.addInitScript(() => localStorage.setItem('arabesque.sound', JSON.stringify({ aloud: true, metronome: true })));
+  await page.addInitScript(() => localStorage.setItem('arabesque.sound', JSON.stringify({ aloud: true })));
   await page.goto(`${base}/?room=${room}&role=${role}&avatar=avatars/default.glb`);
   await page.waitForFunction(() => {
     const d = window.__arabesque;
@@ -102,8 +102,8 @@ export const report = [];
 // readings must be within 20 ms, and the 90th percentile within 40 ms.
 async function settle(pages, what, wait = 2500) {
   await new Promise((r) => setTimeout(r, wait));
-  for (const [i, p] of pages.entries()) {
-    const { d, why, stats, aloud } = await agreement(p.page);
+  const readings = await Promise.all(pages.map((p) => agreement(p.page))); // at the same time
+  for (const [i, { d, why, stats, aloud }] of readings.entries()) {
     assert.ok(d.length > 3, `${what}: the music plays on tablet ${i} (${d.length} readings; ${why}; ${stats}; aloud ${aloud})`);
     const mean = d.reduce((a, b) => a + b, 0) / d.length;
     const line = `${what}, tablet ${i}: mean ${ms(mean)}, median |e| ${ms(quantile(d, 0.5))}, p90 ${ms(quantile(d, 0.9))}, worst ${ms(quantile(d, 1))} (${d.length} readings)`;
@@ -128,13 +128,13 @@ test('the music follows the frames on a conductor and two viewers: play, seek, l
   await settle(all, 'play');
   await send({ type: 'seek', bar: 5, count: 1 });
   await settle(all, 'seek to bar 5');
-  // a loop of bar 2 (4 s): play across its wrap-around
-  await send({ type: 'loop', from_bar: 2, to_bar: 2 });
-  await send({ type: 'seek', bar: 2, count: 3 });
-  await new Promise((r) => setTimeout(r, 2600)); // past the wrap at the end of bar 2
+  // a loop of bars 2-3 (8 s): play across its wrap-around, 2 s after the seek
+  await send({ type: 'loop', from_bar: 2, to_bar: 3 });
+  await send({ type: 'seek', bar: 3, count: 3 });
+  await new Promise((r) => setTimeout(r, 2600)); // past the wrap at the end of bar 3
   const wrapped = await conductor.page.evaluate(() => window.__arabesque.room.sound.stats.seeks);
   assert.ok(wrapped >= 3, 'the music jumped at the seeks and the wrap');
-  await settle(all, 'after the loop wrapped', 300);
+  await settle(all, 'after the loop wrapped', 1200);
   await send({ type: 'loop', off: true });
   await send({ type: 'tempo', factor: 0.75 });
   await settle(all, 'tempo 0.75');

@@ -11,8 +11,8 @@
 // blob: URL) and played by an <audio> element with preservesPitch, so a tempo of 0.25–1.5 keeps
 // the pitch (the browser's own time-stretching; web-viewer/README.md says why). Recording time
 // = score time + music.offset (proto/README.md, hello.music). Every animation frame the element's position is compared with
-// it: within kHardSeek the playback rate is nudged by at most kMaxNudge (inaudible with the
-// pitch kept) by a proportional-integral rule on the smoothed error (it decays over about
+// it: within kHardSeek the playback rate is nudged by at most kMaxNudge (kCatchUp for an error
+// past kIntegrateBelow; inaudible as pitch, since it is kept) by a proportional-integral rule on the smoothed error (it decays over about
 // kSettle seconds, and the integral takes up a steady rate difference between the audio
 // output's clock and the room's); past kHardSeek (a seek, a loop wrap-around) the element
 // jumps (once: a seek in progress is not restarted unless the room jumped again), aiming ahead
@@ -27,6 +27,7 @@ import { audioContext, click } from './audio.js';
 
 const kHardSeek = 0.12; // s: a larger error jumps
 const kMaxNudge = 0.05; // the playback rate is tempo × (1 ± this) at most
+const kCatchUp = 0.1; // ... or this while catching up a larger error
 const kSettle = 0.5; // s: a small error decays over about this long
 const kIntegral = 2.0; // s: the integral term's time constant
 const kSmooth = 0.15; // s: the error's smoothing (the element's clock is read in steps)
@@ -240,7 +241,9 @@ export class RoomSound {
     this.lastFollow = now;
     this.smoothed = this.smoothed === null ? err : this.smoothed + (err - this.smoothed) * Math.min(1, dt / kSmooth);
     const want = -(this.smoothed / kSettle + this.integral / kIntegral);
-    const nudge = Math.max(-kMaxNudge, Math.min(kMaxNudge, want));
+    // catching up after a seek (an error past kIntegrateBelow) may push harder
+    const limit = Math.abs(this.smoothed) > kIntegrateBelow ? kCatchUp : kMaxNudge;
+    const nudge = Math.max(-limit, Math.min(limit, want));
     // the integral takes up steady small errors only: no wind-up while saturated or catching up
     if (nudge === want && Math.abs(this.smoothed) < kIntegrateBelow) this.integral += this.smoothed * dt;
     // a rate change is not free (the time-stretcher restarts): in steps of kRateStep, at most

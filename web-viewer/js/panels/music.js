@@ -1,7 +1,7 @@
-// The sound switches: Sound (this tablet plays the room's music, or its metronome, aloud), Click
-// (the metronome, when the score has no recording) and ½ (its half counts). Every tablet has
-// them, viewers too; the choice is this tablet's, remembered for the next visit. The recording
-// is loaded when the hello (or a `music` message) names one (js/music.js).
+// The sound switches: Sound (this tablet plays the room's music aloud, or a metronome when the
+// score has no recording) and ½ (the metronome's half counts, shown while it plays). Every
+// tablet has them, viewers too; the choice is this tablet's, remembered for the next visit.
+// The recording is loaded when the hello (or a `music` message) names one (js/music.js).
 import { $, on } from './dom.js';
 
 const KEY = 'arabesque.sound';
@@ -15,26 +15,20 @@ export function mountMusic(room) {
       return {};
     }
   })();
-  const save = () => localStorage.setItem(KEY, JSON.stringify({ aloud: sound.aloud, metronome: sound.metronome, subdivide: sound.subdivide }));
+  const save = () => localStorage.setItem(KEY, JSON.stringify({ aloud: sound.aloud, subdivide: sound.subdivide }));
   const show = () => {
     $('sound-toggle').setAttribute('aria-pressed', String(sound.aloud));
-    $('metronome-toggle').setAttribute('aria-pressed', String(sound.metronome));
     $('subdivide-toggle').setAttribute('aria-pressed', String(sound.subdivide));
     const hasMusic = !!sound.music;
-    $('metronome-toggle').disabled = hasMusic;
-    $('subdivide-toggle').disabled = hasMusic || !sound.metronome;
-    $('sound-toggle').title = hasMusic ? 'Play the room\'s music on this tablet' : 'Play the metronome on this tablet';
+    $('subdivide-toggle').hidden = hasMusic || !sound.aloud;
+    $('sound-toggle').title = hasMusic ? 'Play the room\'s music on this tablet' : 'Play a metronome on this tablet (the score has no music)';
   };
-  sound.metronome = !!saved.metronome;
+  // without a recording, Sound plays the metronome
+  sound.metronome = true;
   sound.subdivide = !!saved.subdivide;
   sound.aloud = !!saved.aloud;
   on(room, 'sound-toggle', 'click', () => {
     sound.setAloud(!sound.aloud);
-    save();
-    show();
-  });
-  on(room, 'metronome-toggle', 'click', () => {
-    sound.setMetronome(!sound.metronome);
     save();
     show();
   });
