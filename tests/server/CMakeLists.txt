@@ -20,6 +20,7 @@ arabesque_test(server_store_test storage/store_test.cpp LIBS server_service LABE
 arabesque_test(server_music_store_test storage/music_store_test.cpp LIBS server_service LABELS server)
 arabesque_test(server_api_test http/api_test.cpp LIBS server_test_support server_service LABELS server)
 target_compile_definitions(server_api_test PRIVATE ARABESQUE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+arabesque_test(server_audio_type_test http/audio_type_test.cpp LIBS server_service LABELS server)
 arabesque_test(server_music_test http/music_test.cpp LIBS server_test_support server_service LABELS server)
 arabesque_test(server_hardening_test http/hardening_test.cpp LIBS server_test_support server_service LABELS "server;long")
 arabesque_test(server_tools_api_test http/tools_api_test.cpp LIBS server_test_support server_service LABELS server)

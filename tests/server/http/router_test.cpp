@@ -122,6 +122,11 @@ TEST(Router, TheTableCarriesBodyLimitsAndInlineAnswers) {
   EXPECT_TRUE(match("POST", "/api/scores").spec->score_body);
   EXPECT_TRUE(match("PUT", "/api/scores/x").spec->score_body);
   EXPECT_FALSE(match("POST", "/api/rooms").spec->score_body);
+  EXPECT_TRUE(match("PUT", "/api/scores/x/music").spec->music_body);  // its own limit
+  EXPECT_FALSE(match("PUT", "/api/scores/x").spec->music_body);
+  EXPECT_EQ(match("HEAD", "/api/scores/x/music").route, Route::score_music_get);
+  EXPECT_EQ(match("DELETE", "/api/scores/x/music").route, Route::score_music_delete);
+  EXPECT_EQ(match("POST", "/api/scores/x/music").allow, "GET, HEAD, PUT, DELETE, OPTIONS");
   EXPECT_TRUE(match("GET", "/livez").spec->answered_inline);
   EXPECT_TRUE(match("GET", "/metrics").spec->answered_inline);
   EXPECT_FALSE(match("GET", "/api/scores").spec->answered_inline);
