@@ -44,14 +44,15 @@ endif()
 enable_testing()
 include(GoogleTest)
 
-# arabesque_test(NAME src... LIBS lib...): one GoogleTest executable, registered with ctest.
+# arabesque_test(NAME src... LIBS lib... [LABELS l...] [PROPERTIES p v...]): one GoogleTest
+# executable, registered with ctest (PROPERTIES: more ctest properties of its tests).
 # Tests run with the repository root as working directory so they can read scores/ and proto/.
 function(arabesque_test name)
-  cmake_parse_arguments(T "" "" "LIBS;LABELS" ${ARGN})
+  cmake_parse_arguments(T "" "" "LIBS;LABELS;PROPERTIES" ${ARGN})
   add_executable(${name} ${T_UNPARSED_ARGUMENTS})
   target_link_libraries(${name} PRIVATE ${T_LIBS} GTest::gtest GTest::gtest_main GTest::gmock)
   gtest_discover_tests(${name} WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}
-                       PROPERTIES LABELS "${T_LABELS}" DISCOVERY_TIMEOUT 60)
+                       PROPERTIES LABELS "${T_LABELS}" ${T_PROPERTIES} DISCOVERY_TIMEOUT 60)
 endfunction()
 
 # arabesque_fuzzer(NAME src... LIBS lib...): a libFuzzer target, built only with ARABESQUE_FUZZ.

@@ -12,6 +12,9 @@ APT_PACKAGES=(
   libgtest-dev libgmock-dev libbenchmark-dev        # tests and benchmarks
   chromium                                          # the viewer's tests (driven by playwright-core)
   curl                                              # scripts and the deployment's health check
+  libpq-dev                                         # PostgreSQL's client library (serve --store postgresql://)
+  postgresql-15                                     # initdb/pg_ctl for the tests' throwaway clusters
+  haproxy                                           # the load balancer the scale-out tests put in front
 )
 # Node.js and npm (JavaScript decoder tests, glTF validator, viewer tests): any install that
 # provides both commands will do (a machine may carry a Node.js build that bundles npm, which

@@ -5,6 +5,7 @@ target_link_libraries(server_cli PUBLIC engine)
 
 find_package(Boost 1.81 REQUIRED)
 find_package(SQLite3 REQUIRED)
+find_package(PostgreSQL REQUIRED)  # libpq (Debian: libpq-dev)
 find_package(Threads REQUIRED)
 
 # server_routing: HTTP routing without any I/O (the fuzz build compiles router.cpp directly).
@@ -47,10 +48,10 @@ file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/proto_js.cpp.in
 configure_file(${CMAKE_CURRENT_BINARY_DIR}/proto_js.cpp.in
                ${CMAKE_CURRENT_BINARY_DIR}/proto_js.cpp COPYONLY)
 
-# server_service: the rehearsal service (Beast HTTP + WebSocket, SQLite, rooms).
+# server_service: the rehearsal service (Beast HTTP + WebSocket, SQLite or PostgreSQL, rooms).
 add_library(server_service STATIC
   config.cpp io_pool.cpp metrics.cpp process_metrics.cpp service.cpp server.cpp
-  storage/store.cpp scores/compiled.cpp scores/notation.cpp rooms/room.cpp rooms/registry.cpp
+  storage/sqlite_store.cpp storage/pg_store.cpp scores/compiled.cpp scores/notation.cpp rooms/room.cpp rooms/registry.cpp
   http/api.cpp http/listener.cpp http/session.cpp http/sha256.cpp ws/session.cpp
   ${CMAKE_CURRENT_BINARY_DIR}/openapi_json.cpp ${CMAKE_CURRENT_BINARY_DIR}/proto_js.cpp)
 target_include_directories(server_service PUBLIC ${PROJECT_SOURCE_DIR})
@@ -58,7 +59,7 @@ set_source_files_properties(metrics.cpp PROPERTIES COMPILE_DEFINITIONS
   "ARABESQUE_VERSION=\"${PROJECT_VERSION}\";ARABESQUE_BUILD_TYPE=\"${CMAKE_BUILD_TYPE}\"")
 target_compile_definitions(server_service PRIVATE ARABESQUE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 target_link_libraries(server_service
-  PUBLIC server_routing server_room_clock engine proto Boost::headers SQLite::SQLite3
+  PUBLIC server_routing server_room_clock engine proto Boost::headers SQLite::SQLite3 PostgreSQL::PostgreSQL
          Threads::Threads
   PRIVATE nlohmann_json::nlohmann_json)
 

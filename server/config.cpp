@@ -16,7 +16,7 @@ namespace server {
 const char* const kServeUsage =
     "usage: arabesque serve [--host H] [--port P] [--data DIR] [--tick-hz N] [--origin ORIGIN]...\n"
     "                       [--token T | --no-token] [--bundled DIR] [--web DIR] [--threads N]\n"
-    "                       [--max-db-mib N] [--allowed-host NAME]...\n"
+    "                       [--max-db-mib N] [--allowed-host NAME]... [--store URI]\n"
     "\n"
     "Runs the rehearsal service: the REST API (/api/...), room WebSockets (/ws/rooms/{id}),\n"
     "/livez, /readyz, /metrics and the viewer at /. Runs until SIGINT or SIGTERM, then closes\n"
@@ -26,6 +26,10 @@ const char* const kServeUsage =
     "  --port P         TCP port, 0 for any free one (ARABESQUE_PORT; default 8080)\n"
     "  --data DIR       data folder holding arabesque.db (ARABESQUE_DATA; default\n"
     "                   $XDG_DATA_HOME/arabesque, else ~/.local/share/arabesque, else ./data)\n"
+    "  --store URI      keep scores and rooms in PostgreSQL instead of the data folder's SQLite\n"
+    "                   database: postgresql://[user[:password]@][host][:port]/dbname[?...]\n"
+    "                   (ARABESQUE_STORE; default: the data folder). Many instances may share\n"
+    "                   one database; the schema is created or migrated at start-up\n"
     "  --tick-hz N      frames per second of new rooms, 10-120 (ARABESQUE_TICK_HZ; default 60)\n"
     "  --origin ORIGIN  also allow browser pages from ORIGIN (e.g. http://tablet.local:8080);\n"
     "                   repeatable (ARABESQUE_ORIGIN, comma-separated). Same-origin pages\n"
@@ -104,7 +108,8 @@ Config parse_config(int argc, char** argv, int first,
                             {"--bundled", "ARABESQUE_BUNDLED", {}},
                             {"--web", "ARABESQUE_WEB", {}},
                             {"--threads", "ARABESQUE_THREADS", {}},
-                            {"--max-db-mib", "ARABESQUE_MAX_DB_MIB", {}}};
+                            {"--max-db-mib", "ARABESQUE_MAX_DB_MIB", {}},
+                            {"--store", "ARABESQUE_STORE", {}}};
   for (auto& x : s)
     if (const char* v = getenv(x.env)) x.value = v;
   if (const char* v = getenv("ARABESQUE_ORIGIN")) {
@@ -204,6 +209,14 @@ Config parse_config(int argc, char** argv, int first,
       c.max_db_bytes = static_cast<std::uint64_t>(v * 1024 * 1024);
   }
   c.data_dir = get("--data") ? *get("--data") : default_data_dir(getenv);
+  if (get("--store") && c.error.empty()) {
+    c.store = *get("--store");
+    if (c.store.rfind("postgresql://", 0) != 0 && c.store.rfind("postgres://", 0) != 0)
+      c.error = "--store takes a PostgreSQL URI (postgresql://...), not \"" + c.store +
+                "\"; without --store the scores live in the data folder";
+    else if (c.max_db_bytes)
+      c.error = "--max-db-mib limits the SQLite store; PostgreSQL's disk is its own to manage";
+  }
   if (c.data_dir.empty()) c.error = "--data is empty";
   c.token = get("--token").value_or("");
   if (get("--token") && c.error.empty()) {

@@ -25,7 +25,8 @@ struct Config {
   std::string bundled_dir;           // example scores loaded at start-up (*.bmn)
   std::string web_dir;               // the viewer's static files
   int threads = 2;                   // I/O threads (1..64)
-  std::uint64_t max_db_bytes = 0;    // storage quota for the database; 0: none
+  std::uint64_t max_db_bytes = 0;    // storage quota for the SQLite database; 0: none
+  std::string store;                 // a postgresql:// URI; empty: SQLite in data_dir
   bool help = false;
   std::string error;  // non-empty: a usage error
 };

@@ -25,6 +25,8 @@
 #include "server/rooms/registry.hpp"
 #include "server/rooms/room.hpp"
 #include "server/service.hpp"
+#include "server/storage/pg_store.hpp"
+#include "server/storage/sqlite_store.hpp"
 
 namespace server {
 
@@ -79,10 +81,16 @@ int serve(int argc, char** argv, int first) {
 
   std::unique_ptr<storage::Store> store;
   try {
-    store = storage::Store::open(config.data_dir, storage::StoreOptions{config.max_db_bytes});
+    if (config.store.empty())
+      store = storage::SqliteStore::open(config.data_dir,
+                                         storage::StoreOptions{config.max_db_bytes});
+    else
+      store = storage::PgStore::open(config.store);
   } catch (const storage::StoreError& e) {
-    std::cerr << "arabesque serve: cannot open the database in " << config.data_dir << ": "
-              << e.what() << "\n";
+    std::cerr << "arabesque serve: cannot open the database "
+              << (config.store.empty() ? "in " + config.data_dir
+                                       : storage::PgStore::redact(config.store))
+              << ": " << e.what() << "\n";
     return 1;
   }
 
@@ -126,7 +134,7 @@ int serve(int argc, char** argv, int first) {
   const std::string shown =
       ep.address().is_v6() ? "[" + ep.address().to_string() + "]" : ep.address().to_string();
   std::cerr << "arabesque serve: listening on http://" << shown << ":" << ep.port() << " (data "
-            << config.data_dir << ", " << scores_stored
+            << (config.store.empty() ? config.data_dir : service.store->where()) << ", " << scores_stored
             << (scores_stored == 1 ? " score" : " scores")
             << (config.token.empty() ? ", no access token" : ", access token")
             << ", " << pool.size() << (pool.size() == 1 ? " I/O thread on " : " I/O threads on ")

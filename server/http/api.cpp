@@ -534,13 +534,8 @@ std::string store_metrics(const Service& s) {
   std::string out =
       "# HELP arabesque_store_bytes Size of the score database's files on disk.\n"
       "# TYPE arabesque_store_bytes gauge\n";
-  for (const auto& [file, suffix] : {std::pair{"database", ""}, std::pair{"wal", "-wal"},
-                                     std::pair{"shm", "-shm"}}) {
-    std::error_code ec;
-    const auto size = std::filesystem::file_size(s.store->path() + suffix, ec);
-    out += "arabesque_store_bytes{file=\"" + std::string(file) + "\"} " +
-           std::to_string(ec ? 0 : size) + "\n";
-  }
+  for (const auto& [file, bytes] : s.store->local_files())
+    out += "arabesque_store_bytes{file=\"" + file + "\"} " + std::to_string(bytes) + "\n";
   return out;
 }
 

@@ -1,34 +1,26 @@
-// Durable storage of scores and their revisions: one SQLite database (WAL journal,
-// synchronous=FULL), so that a call that returned has been committed to disk and survives a
-// crash or `kill -9` of the process.
+// Durable storage of scores and their revisions, behind one interface with two implementations:
+// SqliteStore (sqlite_store.hpp, the embedded default: one database file in the data folder) and
+// PgStore (pg_store.hpp, a PostgreSQL database shared by many instances of the service).
 //
-// Contract:
-//  - Every write is one transaction: it is either wholly stored or not at all.
-//  - Failures throw StoreError: `full` (the disk or the quota is full: HTTP 507) or
-//    `unavailable` (any other database failure: HTTP 503). Nothing is half-stored then.
+// Contract (both implementations):
+//  - Every write is one transaction, acknowledged (the call returns) only after its commit: it
+//    is either wholly stored or not at all, and a returned write survives a crash or `kill -9`
+//    of the process.
+//  - Failures throw StoreError: `full` (the disk or the quota is full: HTTP 507),
+//    `unavailable` (the database does not answer or failed otherwise: HTTP 503) or `corrupt`
+//    (the database cannot be trusted: HTTP 503). Nothing is half-stored then.
 //  - Thread-safe: calls are serialized by an internal mutex (one connection).
-//  - open() refuses a database it cannot trust, with a message naming the file: one that fails
-//    `PRAGMA quick_check`, an existing 0-byte file, or a write-ahead log whose header is
-//    damaged (SQLite would silently drop the commits in it). A corruption found later makes
-//    every call fail with `corrupt` (HTTP 503) and healthy() false until the restart.
-//  - The quota (StoreOptions::max_bytes) covers the database file, its WAL and its
-//    shared-memory file: the database may hold kQuotaDatabaseShare of it, and the WAL is
-//    checkpointed and truncated after every write.
 //  - Revisions are numbered 1, 2, ... per score; old revisions stay readable until the score is
 //    deleted, which removes all of them.
+//  - healthy() never waits for a call in progress (a busy store is a healthy one).
 #pragma once
 
-#include <atomic>
 #include <cstdint>
-#include <filesystem>
-#include <memory>
-#include <mutex>
 #include <optional>
 #include <stdexcept>
 #include <string>
+#include <utility>
 #include <vector>
-
-struct sqlite3;
 
 namespace server::storage {
 
@@ -52,48 +44,34 @@ struct Revision {
   std::string text;     // the BMN source; empty in list()
 };
 
-struct StoreOptions {
-  std::uint64_t max_bytes = 0;  // quota of the database, its WAL and -shm files; 0: none
-};
-
-inline constexpr double kQuotaDatabaseShare = 0.45;
-
 class Store {
  public:
-  // Opens (creating if needed) `dir`/arabesque.db. Throws StoreError.
-  static std::unique_ptr<Store> open(const std::filesystem::path& dir, StoreOptions o = {});
-  ~Store();
+  virtual ~Store() = default;
+  Store() = default;
   Store(const Store&) = delete;
   Store& operator=(const Store&) = delete;
 
   // Inserts a new score `id` with revision 1. Throws StoreError (also if `id` exists).
-  Revision create(const std::string& id, const std::string& title, const std::string& summary,
-                  const std::string& text);
+  virtual Revision create(const std::string& id, const std::string& title,
+                          const std::string& summary, const std::string& text) = 0;
   // Appends a revision; nullopt when the score does not exist.
-  std::optional<Revision> add_revision(const std::string& id, const std::string& title,
-                                       const std::string& summary, const std::string& text);
+  virtual std::optional<Revision> add_revision(const std::string& id, const std::string& title,
+                                               const std::string& summary,
+                                               const std::string& text) = 0;
   // The latest revision, or revision `revision`; nullopt when absent.
-  std::optional<Revision> get(const std::string& id, std::optional<int> revision = {});
+  virtual std::optional<Revision> get(const std::string& id, std::optional<int> revision = {}) = 0;
   // The latest revision of every score (without text), oldest score first.
-  std::vector<Revision> list();
+  virtual std::vector<Revision> list() = 0;
   // Removes the score and all its revisions; false when it did not exist.
-  bool remove(const std::string& id);
-  // True when the database answers a trivial query and no corruption was seen. Never waits for
-  // a write in progress (a busy store is a healthy one).
-  bool healthy();
-  // The database file's path.
-  const std::string& path() const { return path_; }
-
- private:
-  Store(sqlite3* db, std::string path, bool quota);
-  template <class F>
-  auto guarded(F&& f);  // runs f under the mutex; records a corruption
-  void after_write();   // the WAL checkpoint of a store with a quota
-  sqlite3* db_;
-  const std::string path_;
-  const bool quota_;
-  std::mutex mu_;
-  std::atomic<bool> corrupt_{false};
+  virtual bool remove(const std::string& id) = 0;
+  // True when the database answers a trivial query and no corruption was seen.
+  virtual bool healthy() = 0;
+  // Where the data lives, for messages: the database file, or the PostgreSQL URI without its
+  // password.
+  virtual const std::string& where() const = 0;
+  // The store's files on this machine and their sizes in bytes (stat only, never waits for the
+  // lock): the SQLite database, WAL and shared memory; none for PostgreSQL.
+  virtual std::vector<std::pair<std::string, std::uint64_t>> local_files() const = 0;
 };
 
 }  // namespace server::storage

@@ -10,13 +10,30 @@ target_link_libraries(server_test_support PUBLIC Boost::headers Threads::Threads
                                                  nlohmann_json::nlohmann_json)
 add_dependencies(server_test_support arabesque)
 
+# The throwaway PostgreSQL cluster (support/pg_cluster.hpp) and ctest's fixture that starts one
+# for the run in ${PG_TEST_DIR}: the tests with FIXTURES_REQUIRED pg share it (a database each),
+# the ones that stop PostgreSQL start their own.
+find_package(PostgreSQL REQUIRED)
+add_library(server_test_pg STATIC support/pg_cluster.cpp)
+target_include_directories(server_test_pg PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(server_test_pg PUBLIC PostgreSQL::PostgreSQL)
+add_executable(pg_fixture support/pg_fixture.cpp)
+target_link_libraries(pg_fixture PRIVATE server_test_pg)
+set(PG_TEST_DIR ${CMAKE_BINARY_DIR}/pg-test-cluster)
+add_test(NAME server_pg_start COMMAND pg_fixture start ${PG_TEST_DIR})
+add_test(NAME server_pg_stop COMMAND pg_fixture stop ${PG_TEST_DIR})
+set_tests_properties(server_pg_start PROPERTIES FIXTURES_SETUP pg LABELS server)
+set_tests_properties(server_pg_stop PROPERTIES FIXTURES_CLEANUP pg LABELS server)
+set(PG_TEST_PROPERTIES FIXTURES_REQUIRED pg ENVIRONMENT ARABESQUE_TEST_PG=${PG_TEST_DIR})
+
 arabesque_test(server_router_test http/router_test.cpp LIBS server_routing nlohmann_json::nlohmann_json LABELS server)
 arabesque_test(server_clock_test rooms/clock_test.cpp LIBS server_room_clock LABELS server)
 arabesque_test(server_config_test config_test.cpp LIBS server_service LABELS server)
 arabesque_test(server_io_pool_test io_pool_test.cpp LIBS server_service LABELS server)
 arabesque_test(server_compiled_test scores/compiled_test.cpp LIBS server_service LABELS server)
 arabesque_test(server_notation_test scores/notation_test.cpp LIBS server_service nlohmann_json::nlohmann_json LABELS server)
-arabesque_test(server_store_test storage/store_test.cpp LIBS server_service LABELS server)
+arabesque_test(server_store_test storage/store_test.cpp LIBS server_service server_test_pg LABELS server
+               PROPERTIES ${PG_TEST_PROPERTIES})
 arabesque_test(server_api_test http/api_test.cpp LIBS server_test_support server_service LABELS server)
 target_compile_definitions(server_api_test PRIVATE ARABESQUE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 arabesque_test(server_hardening_test http/hardening_test.cpp LIBS server_test_support server_service LABELS "server;long")

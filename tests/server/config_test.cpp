@@ -59,6 +59,17 @@ TEST(Config, BadValuesAreUsageErrors) {
   EXPECT_TRUE(parse({"--help"}).help);
 }
 
+TEST(Config, TheStoreIsTheDataFolderUnlessAPostgresqlUri) {
+  EXPECT_EQ(parse({}).store, "");
+  EXPECT_EQ(parse({"--store", "postgresql://db/arabesque"}).store, "postgresql://db/arabesque");
+  EXPECT_EQ(parse({}, {{"ARABESQUE_STORE", "postgres://db/a"}}).store, "postgres://db/a");
+  EXPECT_NE(parse({"--store", "/var/lib/arabesque"}).error.find("PostgreSQL URI"),
+            std::string::npos);
+  EXPECT_NE(parse({"--store", "mysql://db/a"}).error, "");
+  EXPECT_NE(parse({"--store", "postgresql://db/a", "--max-db-mib", "5"}).error.find("SQLite"),
+            std::string::npos);
+}
+
 TEST(Config, NonLoopbackNeedsATokenUnlessDisabled) {
   EXPECT_NE(parse({"--host", "0.0.0.0"}).error, "");
   EXPECT_EQ(parse({"--host", "0.0.0.0", "--token", "x123456789abcdef"}).error, "");

@@ -1,4 +1,4 @@
-#include "server/storage/store.hpp"
+#include "server/storage/sqlite_store.hpp"
 
 #include <sqlite3.h>
 
@@ -147,7 +147,7 @@ std::string wal_header_problem(const std::string& wal_path) {
 }  // namespace
 
 template <class F>
-auto Store::guarded(F&& f) {
+auto SqliteStore::guarded(F&& f) {
   std::lock_guard lock(mu_);
   if (corrupt_)
     throw StoreError(StoreError::Kind::corrupt, path_ + " is corrupt; restart the service after "
@@ -164,14 +164,14 @@ auto Store::guarded(F&& f) {
   }
 }
 
-void Store::after_write() {
+void SqliteStore::after_write() {
   if (!quota_) return;
   // keep the WAL within the quota's share: copy it into the database and truncate it (a
   // reader holding an old snapshot may make this partial; the next write retries)
   sqlite3_wal_checkpoint_v2(db_, nullptr, SQLITE_CHECKPOINT_TRUNCATE, nullptr, nullptr);
 }
 
-std::unique_ptr<Store> Store::open(const std::filesystem::path& dir, StoreOptions o) {
+std::unique_ptr<SqliteStore> SqliteStore::open(const std::filesystem::path& dir, StoreOptions o) {
   std::error_code ec;
   std::filesystem::create_directories(dir, ec);
   if (ec)
@@ -197,7 +197,7 @@ std::unique_ptr<Store> Store::open(const std::filesystem::path& dir, StoreOption
     sqlite3_close(db);
     throw StoreError(StoreError::Kind::unavailable, msg);
   }
-  std::unique_ptr<Store> s(new Store(db, path, o.max_bytes != 0));
+  std::unique_ptr<SqliteStore> s(new SqliteStore(db, path, o.max_bytes != 0));
   sqlite3_busy_timeout(db, 2000);
   try {
     Stmt check(db, "PRAGMA quick_check");
@@ -228,11 +228,11 @@ std::unique_ptr<Store> Store::open(const std::filesystem::path& dir, StoreOption
   return s;
 }
 
-Store::Store(sqlite3* db, std::string path, bool quota)
+SqliteStore::SqliteStore(sqlite3* db, std::string path, bool quota)
     : db_(db), path_(std::move(path)), quota_(quota) {}
-Store::~Store() { sqlite3_close(db_); }
+SqliteStore::~SqliteStore() { sqlite3_close(db_); }
 
-Revision Store::create(const std::string& id, const std::string& title, const std::string& summary,
+Revision SqliteStore::create(const std::string& id, const std::string& title, const std::string& summary,
                        const std::string& text) {
   return guarded([&] {
   Transaction t(db_);
@@ -256,7 +256,7 @@ Revision Store::create(const std::string& id, const std::string& title, const st
   });
 }
 
-std::optional<Revision> Store::add_revision(const std::string& id, const std::string& title,
+std::optional<Revision> SqliteStore::add_revision(const std::string& id, const std::string& title,
                                             const std::string& summary, const std::string& text) {
   return guarded([&]() -> std::optional<Revision> {
   Transaction t(db_);
@@ -285,7 +285,7 @@ std::optional<Revision> Store::add_revision(const std::string& id, const std::st
   });
 }
 
-std::optional<Revision> Store::get(const std::string& id, std::optional<int> revision) {
+std::optional<Revision> SqliteStore::get(const std::string& id, std::optional<int> revision) {
   return guarded([&]() -> std::optional<Revision> {
   Stmt q(db_,
          "SELECT r.revision, s.latest, r.created_us, r.title, r.summary, r.text "
@@ -304,7 +304,7 @@ std::optional<Revision> Store::get(const std::string& id, std::optional<int> rev
   });
 }
 
-std::vector<Revision> Store::list() {
+std::vector<Revision> SqliteStore::list() {
   return guarded([&] {
   Stmt q(db_,
          "SELECT s.id, r.revision, r.created_us, r.title, r.summary "
@@ -324,7 +324,7 @@ std::vector<Revision> Store::list() {
   });
 }
 
-bool Store::remove(const std::string& id) {
+bool SqliteStore::remove(const std::string& id) {
   return guarded([&] {
   Transaction t(db_);
   Stmt(db_, "DELETE FROM revisions WHERE score_id = ?1").bind(1, id).step();
@@ -337,7 +337,18 @@ bool Store::remove(const std::string& id) {
   });
 }
 
-bool Store::healthy() {
+std::vector<std::pair<std::string, std::uint64_t>> SqliteStore::local_files() const {
+  std::vector<std::pair<std::string, std::uint64_t>> out;
+  for (const auto& [file, suffix] : {std::pair{"database", ""}, std::pair{"wal", "-wal"},
+                                     std::pair{"shm", "-shm"}}) {
+    std::error_code ec;
+    const auto size = std::filesystem::file_size(path_ + suffix, ec);
+    out.emplace_back(file, ec ? 0 : size);
+  }
+  return out;
+}
+
+bool SqliteStore::healthy() {
   if (corrupt_) return false;
   std::unique_lock lock(mu_, std::try_to_lock);
   if (!lock.owns_lock()) return true;  // a call is in progress: the database answers

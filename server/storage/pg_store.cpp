@@ -1,0 +1,328 @@
+#include "server/storage/pg_store.hpp"
+
+#include <libpq-fe.h>
+
+#include <chrono>
+#include <cstring>
+
+namespace server::storage {
+
+namespace {
+
+// A connection found lost; `committing`: the loss happened while COMMIT was in flight.
+struct Lost : StoreError {
+  Lost(const std::string& what, bool during_commit)
+      : StoreError(Kind::unavailable, what), committing(during_commit) {}
+  bool committing;
+};
+
+std::int64_t now_us() {
+  return std::chrono::duration_cast<std::chrono::microseconds>(
+             std::chrono::system_clock::now().time_since_epoch())
+      .count();
+}
+
+std::string trimmed(const char* s) {
+  std::string out = s ? s : "";
+  while (!out.empty() && (out.back() == '\n' || out.back() == ' ')) out.pop_back();
+  return out;
+}
+
+using Result = std::unique_ptr<PGresult, decltype(&PQclear)>;
+
+// Throws the StoreError for a failed statement (res may be null).
+[[noreturn]] void fail(PGconn* c, PGresult* res, const std::string& what, bool committing) {
+  const std::string msg =
+      "PostgreSQL: " + what + ": " + trimmed(res ? PQresultErrorMessage(res) : PQerrorMessage(c));
+  if (PQstatus(c) != CONNECTION_OK) throw Lost(msg, committing);
+  const char* state = res ? PQresultErrorField(res, PG_DIAG_SQLSTATE) : nullptr;
+  const std::string code = state ? state : "";
+  // 57P01-57P03: the server is shutting down or not yet accepting (the connection goes next)
+  if (code.rfind("57P", 0) == 0) throw Lost(msg, committing);
+  if (code == "53100") throw StoreError(StoreError::Kind::full, msg);
+  if (code == "XX001" || code == "XX002") throw StoreError(StoreError::Kind::corrupt, msg);
+  throw StoreError(StoreError::Kind::unavailable, msg);
+}
+
+// One statement with text parameters (nullptr: SQL NULL); throws unless it succeeded.
+Result run(PGconn* c, const char* sql, std::initializer_list<const std::string*> params = {},
+           bool committing = false) {
+  std::vector<const char*> values;
+  for (const auto* p : params) values.push_back(p ? p->c_str() : nullptr);
+  Result r(PQexecParams(c, sql, static_cast<int>(values.size()), nullptr, values.data(), nullptr,
+                        nullptr, 0),
+           &PQclear);
+  const auto st = r ? PQresultStatus(r.get()) : PGRES_FATAL_ERROR;
+  if (st != PGRES_COMMAND_OK && st != PGRES_TUPLES_OK) fail(c, r.get(), sql, committing);
+  return r;
+}
+
+std::string text(const Result& r, int row, int col) {
+  return std::string(PQgetvalue(r.get(), row, col),
+                     static_cast<std::size_t>(PQgetlength(r.get(), row, col)));
+}
+std::int64_t integer(const Result& r, int row, int col) {
+  return std::stoll(PQgetvalue(r.get(), row, col));
+}
+
+// BEGIN ... COMMIT, rolled back unless commit() ran.
+class Transaction {
+ public:
+  explicit Transaction(PGconn* c) : c_(c) { run(c, "BEGIN"); }
+  ~Transaction() {
+    if (!done_ && PQstatus(c_) == CONNECTION_OK) PQclear(PQexec(c_, "ROLLBACK"));
+  }
+  void commit() {
+    run(c_, "COMMIT", {}, true);
+    done_ = true;
+  }
+
+ private:
+  PGconn* c_;
+  bool done_ = false;
+};
+
+// The schema's migrations: kMigrations[v] takes version v to v + 1.
+constexpr const char* kMigrations[] = {
+    R"sql(
+CREATE TABLE scores (
+  id TEXT PRIMARY KEY,
+  created_us BIGINT NOT NULL,
+  latest INTEGER NOT NULL
+);
+CREATE TABLE revisions (
+  score_id TEXT NOT NULL REFERENCES scores(id) ON DELETE CASCADE,
+  revision INTEGER NOT NULL,
+  created_us BIGINT NOT NULL,
+  title TEXT NOT NULL,
+  summary TEXT NOT NULL,
+  text TEXT NOT NULL,
+  PRIMARY KEY (score_id, revision)
+);
+)sql",
+};
+static_assert(std::size(kMigrations) == kPgSchemaVersion);
+
+constexpr const char* kMigrationLock = "SELECT pg_advisory_xact_lock(6172946118502)";
+
+void no_notices(void*, const char*) {}
+
+}  // namespace
+
+std::string PgStore::redact(const std::string& uri) {
+  std::string out = uri;
+  // postgresql://user:password@host/...: the password sits between the user's ":" and the "@"
+  if (const auto scheme = out.find("://"); scheme != std::string::npos) {
+    const auto at = out.find('@', scheme + 3);
+    const auto colon = out.find(':', scheme + 3);
+    if (at != std::string::npos && colon < at) out.replace(colon + 1, at - colon - 1, "***");
+  }
+  // ... or in the query string
+  if (const auto pw = out.find("password="); pw != std::string::npos) {
+    const auto end = out.find('&', pw);
+    out.replace(pw + 9, (end == std::string::npos ? out.size() : end) - pw - 9, "***");
+  }
+  return out;
+}
+
+PgStore::PgStore(std::string uri) : uri_(std::move(uri)), where_(redact(uri_)) {}
+
+PgStore::~PgStore() {
+  {
+    std::lock_guard lock(stop_mu_);
+    stopping_ = true;
+  }
+  stop_cv_.notify_all();
+  if (monitor_.joinable()) monitor_.join();
+  if (conn_) PQfinish(conn_);
+}
+
+void PgStore::monitor() {
+  std::unique_lock stop(stop_mu_);
+  while (!stop_cv_.wait_for(stop, std::chrono::milliseconds(kPgPingMs), [&] { return stopping_; })) {
+    std::unique_lock lock(mu_, std::try_to_lock);
+    if (!lock.owns_lock()) continue;  // a call is in progress: it sets healthy_
+    try {
+      connect();
+      run(conn_, "SELECT 1");
+      healthy_ = true;
+    } catch (const StoreError&) {
+      drop();
+      healthy_ = false;
+    }
+  }
+}
+
+void PgStore::drop() {
+  if (conn_) PQfinish(conn_);
+  conn_ = nullptr;
+}
+
+void PgStore::connect() {
+  if (conn_ && PQstatus(conn_) == CONNECTION_OK) {
+    // a connection the server closed meanwhile (restart, shutdown) shows up here, before the
+    // call's first statement: read what is pending without blocking
+    if (PQconsumeInput(conn_) && PQstatus(conn_) == CONNECTION_OK) return;
+  }
+  drop();
+  // keywords before "dbname" are defaults; the URI (expanded from dbname) overrides them
+  const char* keys[] = {"connect_timeout", "application_name", "dbname", nullptr};
+  const char* values[] = {"2", "arabesque", uri_.c_str(), nullptr};
+  PGconn* c = PQconnectdbParams(keys, values, 1);
+  if (!c || PQstatus(c) != CONNECTION_OK) {
+    const std::string msg = "cannot connect to " + where_ + ": " +
+                            trimmed(c ? PQerrorMessage(c) : "out of memory");
+    if (c) PQfinish(c);
+    throw StoreError(StoreError::Kind::unavailable, msg);
+  }
+  PQsetNoticeProcessor(c, no_notices, nullptr);
+  conn_ = c;
+}
+
+template <class F>
+auto PgStore::guarded(F&& f) {
+  std::lock_guard lock(mu_);
+  for (int attempt = 0;; ++attempt) {
+    try {
+      connect();
+    } catch (const StoreError&) {
+      healthy_ = false;
+      throw;
+    }
+    try {
+      auto out = f(conn_);
+      healthy_ = true;
+      return out;
+    } catch (const Lost& e) {
+      drop();
+      if (attempt > 0 || e.committing) {
+        healthy_ = false;
+        throw StoreError(StoreError::Kind::unavailable, e.what());
+      }
+    }
+  }
+}
+
+std::unique_ptr<PgStore> PgStore::open(const std::string& uri) {
+  std::unique_ptr<PgStore> s(new PgStore(uri));
+  s->guarded([&](PGconn* c) {
+    Transaction t(c);
+    run(c, kMigrationLock);
+    run(c, "CREATE TABLE IF NOT EXISTS arabesque_schema (version INTEGER NOT NULL)");
+    const Result v = run(c, "SELECT version FROM arabesque_schema");
+    int version = 0;
+    if (PQntuples(v.get()) == 0)
+      run(c, "INSERT INTO arabesque_schema(version) VALUES (0)");
+    else
+      version = static_cast<int>(integer(v, 0, 0));
+    if (version > kPgSchemaVersion)
+      throw StoreError(StoreError::Kind::unavailable,
+                       s->where_ + " holds schema version " + std::to_string(version) +
+                           ", newer than this program's " + std::to_string(kPgSchemaVersion) +
+                           "; run the newer arabesque (nothing was changed)");
+    for (; version < kPgSchemaVersion; ++version) {
+      Result r(PQexec(c, kMigrations[version]), &PQclear);
+      if (!r || PQresultStatus(r.get()) != PGRES_COMMAND_OK)
+        fail(c, r.get(), "migration to schema version " + std::to_string(version + 1), false);
+    }
+    const std::string n = std::to_string(kPgSchemaVersion);
+    run(c, "UPDATE arabesque_schema SET version = $1::integer", {&n});
+    t.commit();
+    return 0;
+  });
+  s->monitor_ = std::thread([p = s.get()] { p->monitor(); });
+  return s;
+}
+
+Revision PgStore::create(const std::string& id, const std::string& title,
+                         const std::string& summary, const std::string& text) {
+  return guarded([&](PGconn* c) {
+    Transaction t(c);
+    const std::int64_t now = now_us();
+    const std::string at = std::to_string(now);
+    run(c, "INSERT INTO scores(id, created_us, latest) VALUES($1, $2::bigint, 1)", {&id, &at});
+    run(c,
+        "INSERT INTO revisions(score_id, revision, created_us, title, summary, text) "
+        "VALUES($1, 1, $2::bigint, $3, $4, $5)",
+        {&id, &at, &title, &summary, &text});
+    t.commit();
+    return Revision{id, 1, 1, now, title, summary, text};
+  });
+}
+
+std::optional<Revision> PgStore::add_revision(const std::string& id, const std::string& title,
+                                              const std::string& summary,
+                                              const std::string& text) {
+  return guarded([&](PGconn* c) -> std::optional<Revision> {
+    Transaction t(c);
+    // the row lock orders two instances revising the same score
+    const Result q = run(c, "SELECT latest FROM scores WHERE id = $1 FOR UPDATE", {&id});
+    if (PQntuples(q.get()) == 0) return std::nullopt;
+    const int rev = static_cast<int>(integer(q, 0, 0)) + 1;
+    const std::int64_t now = now_us();
+    const std::string r = std::to_string(rev), at = std::to_string(now);
+    run(c, "UPDATE scores SET latest = $2::integer WHERE id = $1", {&id, &r});
+    run(c,
+        "INSERT INTO revisions(score_id, revision, created_us, title, summary, text) "
+        "VALUES($1, $2::integer, $3::bigint, $4, $5, $6)",
+        {&id, &r, &at, &title, &summary, &text});
+    t.commit();
+    return Revision{id, rev, rev, now, title, summary, text};
+  });
+}
+
+std::optional<Revision> PgStore::get(const std::string& id, std::optional<int> revision) {
+  return guarded([&](PGconn* c) -> std::optional<Revision> {
+    const std::string r = revision ? std::to_string(*revision) : std::string();
+    const Result q =
+        run(c,
+            "SELECT r.revision, s.latest, r.created_us, r.title, r.summary, r.text "
+            "FROM scores s JOIN revisions r ON r.score_id = s.id "
+            "WHERE s.id = $1 AND r.revision = COALESCE($2::integer, s.latest)",
+            {&id, revision ? &r : nullptr});
+    if (PQntuples(q.get()) == 0) return std::nullopt;
+    return Revision{id,
+                    static_cast<int>(integer(q, 0, 0)),
+                    static_cast<int>(integer(q, 0, 1)),
+                    integer(q, 0, 2),
+                    text(q, 0, 3),
+                    text(q, 0, 4),
+                    text(q, 0, 5)};
+  });
+}
+
+std::vector<Revision> PgStore::list() {
+  return guarded([&](PGconn* c) {
+    const Result q =
+        run(c,
+            "SELECT s.id, r.revision, r.created_us, r.title, r.summary "
+            "FROM scores s JOIN revisions r ON r.score_id = s.id AND r.revision = s.latest "
+            "ORDER BY s.created_us, s.id");
+    std::vector<Revision> out;
+    for (int i = 0, n = PQntuples(q.get()); i < n; ++i) {
+      Revision r;
+      r.id = text(q, i, 0);
+      r.revision = r.latest = static_cast<int>(integer(q, i, 1));
+      r.created_us = integer(q, i, 2);
+      r.title = text(q, i, 3);
+      r.summary = text(q, i, 4);
+      out.push_back(std::move(r));
+    }
+    return out;
+  });
+}
+
+bool PgStore::remove(const std::string& id) {
+  return guarded([&](PGconn* c) {
+    Transaction t(c);
+    run(c, "DELETE FROM revisions WHERE score_id = $1", {&id});
+    const Result d = run(c, "DELETE FROM scores WHERE id = $1", {&id});
+    const bool existed = std::strcmp(PQcmdTuples(d.get()), "0") != 0;
+    t.commit();
+    return existed;
+  });
+}
+
+bool PgStore::healthy() { return healthy_; }
+
+}  // namespace server::storage
