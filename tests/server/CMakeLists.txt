@@ -6,8 +6,6 @@ find_package(Threads REQUIRED)
 add_library(server_test_support STATIC support/harness.cpp)
 target_include_directories(server_test_support PUBLIC ${PROJECT_SOURCE_DIR})
 target_compile_definitions(server_test_support PUBLIC ARABESQUE_BIN="$<TARGET_FILE:arabesque>")
-target_link_libraries(server_test_support PUBLIC Boost::headers Threads::Threads
-                                                 nlohmann_json::nlohmann_json)
 add_dependencies(server_test_support arabesque)
 
 # The throwaway PostgreSQL cluster (support/pg_cluster.hpp) and ctest's fixture that starts one
@@ -25,6 +23,18 @@ add_test(NAME server_pg_stop COMMAND pg_fixture stop ${PG_TEST_DIR})
 set_tests_properties(server_pg_start PROPERTIES FIXTURES_SETUP pg LABELS server)
 set_tests_properties(server_pg_stop PROPERTIES FIXTURES_CLEANUP pg LABELS server)
 set(PG_TEST_PROPERTIES FIXTURES_REQUIRED pg ENVIRONMENT ARABESQUE_TEST_PG=${PG_TEST_DIR})
+target_link_libraries(server_test_support PUBLIC Boost::headers Threads::Threads
+                                                 nlohmann_json::nlohmann_json server_test_pg)
+
+# pg_service_suite(TARGET): the black-box suite TARGET once more, its servers on the PostgreSQL
+# store (tests named pg.*; the harness's pg_store_mode()).
+function(pg_service_suite target)
+  gtest_discover_tests(${target} WORKING_DIRECTORY ${PROJECT_SOURCE_DIR} TEST_PREFIX pg.
+    PROPERTIES LABELS "server;postgresql" FIXTURES_REQUIRED pg
+               ENVIRONMENT "ARABESQUE_TEST_PG=${PG_TEST_DIR};ARABESQUE_TEST_STORE=postgresql"
+               SKIP_REGULAR_EXPRESSION "SKIPPED: PostgreSQL"
+    DISCOVERY_TIMEOUT 60)
+endfunction()
 
 arabesque_test(server_router_test http/router_test.cpp LIBS server_routing nlohmann_json::nlohmann_json LABELS server)
 arabesque_test(server_clock_test rooms/clock_test.cpp LIBS server_room_clock LABELS server)
@@ -39,6 +49,9 @@ target_compile_definitions(server_api_test PRIVATE ARABESQUE_SOURCE_DIR="${PROJE
 arabesque_test(server_hardening_test http/hardening_test.cpp LIBS server_test_support server_service LABELS "server;long")
 arabesque_test(server_tools_api_test http/tools_api_test.cpp LIBS server_test_support server_service LABELS server)
 arabesque_test(server_ws_test ws/session_test.cpp LIBS server_test_support server_service LABELS server)
+foreach(suite server_api_test server_tools_api_test server_ws_test)
+  pg_service_suite(${suite})
+endforeach()
 
 # The Node client (npm `ws`) and the OpenAPI check (@apidevtools/swagger-parser); needs
 # `npm ci` in tests/server (scripts/setup.sh does it).
@@ -52,4 +65,14 @@ if(NODE_EXECUTABLE)
       ENVIRONMENT "ARABESQUE_BIN=$<TARGET_FILE:arabesque>"
       LABELS "server;node" TIMEOUT 120)
   endforeach()
+  # the rooms suite once more on the PostgreSQL store (skipped without the binaries)
+  add_test(NAME server_js_rooms_pg
+           COMMAND ${NODE_EXECUTABLE} --test ${CMAKE_CURRENT_SOURCE_DIR}/js/rooms.test.mjs
+           WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+  set_tests_properties(server_js_rooms_pg PROPERTIES
+    ENVIRONMENT "ARABESQUE_BIN=$<TARGET_FILE:arabesque>;ARABESQUE_TEST_STORE=postgresql;ARABESQUE_TEST_PG=${PG_TEST_DIR}"
+    FIXTURES_REQUIRED pg LABELS "server;node;postgresql" TIMEOUT 120)
+  if(NOT EXISTS /usr/lib/postgresql/15/bin/psql)
+    set_tests_properties(server_js_rooms_pg PROPERTIES DISABLED TRUE)
+  endif()
 endif()

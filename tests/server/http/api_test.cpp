@@ -363,6 +363,7 @@ TEST(ApiServer, BundledScoresAreLoadedAndInvalidOnesSkipped) {
 }
 
 TEST(ApiServer, AFullStorageAnswers507AndStoresNothing) {
+  if (pg_store_mode()) GTEST_SKIP() << "--max-db-mib is the SQLite store's quota";
   TempDir data;
   ServerProcess s(data.path(), {"--max-db-mib", "1"});
   std::string big = sample_score();

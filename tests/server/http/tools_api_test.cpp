@@ -256,6 +256,10 @@ TEST_F(ToolsApi, MetricsByRouteAndStatusProcessBuildAndStore) {
   start();
   for (int i = 0; i < 3; ++i) http(server->port(), "GET", "/api/scores/" + score_id);
   http(server->port(), "GET", "/api/scores/absent");
+  // enough work for the kernel's CPU clock (10 ms ticks) to count some
+  const auto busy_until = std::chrono::steady_clock::now() + std::chrono::seconds(3);
+  while (server->cpu_seconds() < 0.02 && std::chrono::steady_clock::now() < busy_until)
+    http(server->port(), "GET", "/api/openapi.json");
   const auto res = http(server->port(), "GET", "/metrics");
   ASSERT_EQ(res.status, 200u);
   const std::vector<Sample> samples = parse_exposition(res.body);
@@ -328,6 +332,10 @@ TEST_F(ToolsApi, MetricsByRouteAndStatusProcessBuildAndStore) {
   EXPECT_EQ(build->value, 1.0);
   EXPECT_FALSE(build->labels.at("compiler").empty());
 
+  if (pg_store_mode()) {  // PostgreSQL's files are not this machine's
+    EXPECT_FALSE(find("arabesque_store_bytes", {{"file", "database"}}));
+    return;
+  }
   const auto* db = find("arabesque_store_bytes", {{"file", "database"}});
   ASSERT_TRUE(db);
   EXPECT_GT(db->value, 0.0);

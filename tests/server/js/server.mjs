@@ -1,5 +1,5 @@
-import { spawn } from 'node:child_process';
-import { mkdtempSync, rmSync } from 'node:fs';
+import { spawn, execFileSync } from 'node:child_process';
+import { existsSync, mkdtempSync, rmSync } from 'node:fs';
 import { tmpdir } from 'node:os';
 import { join } from 'node:path';
 
@@ -29,7 +29,22 @@ frame B at 2
 // empty ones). $ARABESQUE_SERVER_BIN, when set, replaces `bin` (the sanitizer builds of make test
 // run the tests against their own program). Resolves to {pid, port, base, log(), stop()}; stop() sends SIGTERM and resolves
 // to the exit code. A server still running when this process exits is killed.
+//
+// With ARABESQUE_TEST_STORE=postgresql the server keeps its scores in a fresh database of the
+// throwaway cluster ctest's fixture started in $ARABESQUE_TEST_PG (`--store`), created with psql.
 const running = new Set();
+let databases = 0;
+function pgStoreArgs() {
+  if (process.env.ARABESQUE_TEST_STORE !== 'postgresql') return [];
+  const dir = process.env.ARABESQUE_TEST_PG;
+  const psql = '/usr/lib/postgresql/15/bin/psql';
+  if (!dir || !existsSync(`${dir}/data/postmaster.pid`) || !existsSync(psql)) {
+    throw new Error(`ARABESQUE_TEST_STORE=postgresql needs the test cluster in $ARABESQUE_TEST_PG (${dir}) and ${psql}`);
+  }
+  const db = `node_${process.pid}_${databases++}`;
+  execFileSync(psql, ['-h', dir, '-U', 'postgres', '-d', 'postgres', '-qc', `CREATE DATABASE ${db}`]);
+  return ['--store', `postgresql://postgres@/${db}?host=${dir}`];
+}
 process.on('exit', () => {
   for (const c of running) c.kill('SIGKILL');
 });
@@ -40,7 +55,7 @@ export async function startServer(extra = [], { bin = process.env.ARABESQUE_BIN,
   const dir = mkdtempSync(join(tmpdir(), 'arabesque-node-'));
   const empty = mkdtempSync(join(tmpdir(), 'arabesque-node-empty-'));
   const child = spawn(bin, ['serve', '--host', '127.0.0.1', '--port', '0', '--data', dir,
-    '--bundled', bundled ?? empty, '--web', web ?? empty, ...extra],
+    '--bundled', bundled ?? empty, '--web', web ?? empty, ...pgStoreArgs(), ...extra],
   { stdio: ['ignore', 'ignore', 'pipe'] });
   running.add(child);
   let log = '';

@@ -19,6 +19,8 @@
 
 #include <nlohmann/json.hpp>
 
+#include "tests/server/support/pg_cluster.hpp"
+
 #ifndef ARABESQUE_BIN
 #error "ARABESQUE_BIN must name the arabesque program"
 #endif
@@ -30,6 +32,11 @@ namespace beast = boost::beast;
 namespace bhttp = beast::http;
 namespace websocket = beast::websocket;
 using tcp = net::ip::tcp;
+
+bool pg_store_mode() {
+  const char* v = std::getenv("ARABESQUE_TEST_STORE");
+  return v && std::string(v) == "postgresql";
+}
 
 TempDir::TempDir() {
   const char* tmp = std::getenv("TMPDIR");
@@ -55,6 +62,18 @@ ServerProcess::ServerProcess(const std::string& data_dir, std::vector<std::strin
       bin,     "serve",  "--host",  "127.0.0.1", "--port",
       "0",     "--data", data_dir,  "--bundled", bundled.empty() ? empty_.path() : bundled,
       "--web", empty_.path()};
+  if (pg_store_mode()) {
+    if (const std::string m = PgCluster::missing(); !m.empty()) {
+      std::printf("SKIPPED: %s\n", m.c_str());
+      std::fflush(stdout);
+      std::_Exit(0);
+    }
+    // one database per data folder: a server restarted on the same folder finds its scores
+    const std::string db =
+        "svc_" + std::to_string(std::hash<std::string>{}(data_dir) & 0xffffffffffffull);
+    args.push_back("--store");
+    args.push_back(PgCluster::shared().create_database(db));
+  }
   for (auto& e : extra) args.push_back(std::move(e));
   pid_ = fork();
   if (pid_ < 0) throw std::runtime_error("fork failed");

@@ -19,6 +19,12 @@
 
 namespace test_server {
 
+// True when $ARABESQUE_TEST_STORE is "postgresql": every ServerProcess then keeps its scores in
+// a database of the throwaway test cluster (PgCluster::shared(), one database per data folder)
+// through `--store`; without the PostgreSQL binaries the test prints "SKIPPED: ..." and exits 0
+// (ctest's SKIP_REGULAR_EXPRESSION). Tests of SQLite's own files GTEST_SKIP in this mode.
+bool pg_store_mode();
+
 // A fresh empty folder under $TMPDIR, removed by the destructor.
 class TempDir {
  public:
@@ -39,6 +45,7 @@ class ServerProcess {
   // folder. `max_open_files` > 0 sets the child's RLIMIT_NOFILE (soft and hard). Throws
   // std::runtime_error with the server's log when it exits at start-up. The process is killed
   // (SIGKILL) by the destructor if still running.
+  // With pg_store_mode(), the scores live in PostgreSQL (see there).
   ServerProcess(const std::string& data_dir, std::vector<std::string> extra = {},
                 std::string bundled = {}, int max_open_files = 0);
   ~ServerProcess();
