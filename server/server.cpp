@@ -25,6 +25,8 @@
 #include "server/rooms/registry.hpp"
 #include "server/rooms/room.hpp"
 #include "server/service.hpp"
+#include "server/scale_out.hpp"
+#include "server/storage/pg_rooms.hpp"
 #include "server/storage/pg_store.hpp"
 #include "server/storage/sqlite_store.hpp"
 
@@ -107,6 +109,12 @@ int serve(int argc, char** argv, int first) {
   // signals first, so that a signal during start-up is not lost
   net::signal_set signals(ioc, SIGINT, SIGTERM);
   Service service(config, std::move(store), pool);
+  if (!config.store.empty()) {
+    // the shared mode: rooms live in their rows, every instance hears their changes
+    service.scale_out =
+        std::make_unique<ScaleOut>(service, std::make_unique<storage::PgRooms>(config.store));
+    service.scale_out->listen();
+  }
   load_bundled(service);
   // Lifetimes: a pending handler on a shard or on the worker pool may hold the last reference
   // to a connection, whose destructor uses `connections` and `service`; so both are declared

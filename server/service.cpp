@@ -8,6 +8,7 @@
 
 #include "engine/score/parser.hpp"
 #include "server/http/router.hpp"
+#include "server/scale_out.hpp"
 
 namespace server {
 
@@ -49,6 +50,10 @@ std::size_t CompiledCache::bytes() {
   std::lock_guard lock(mu_);
   return bytes_;
 }
+
+Service::Service(Config c, std::unique_ptr<storage::Store> s, IoPool& pool)
+    : config(std::move(c)), store(std::move(s)), io(pool), rooms(metrics) {}
+Service::~Service() = default;
 
 std::shared_ptr<const scores::Compiled> Service::compiled(const storage::Revision& r) {
   if (auto c = cache.find(r.id, r.revision)) return c;

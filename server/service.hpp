@@ -20,6 +20,8 @@
 
 namespace server {
 
+class ScaleOut;
+
 // The most recently used compiled revisions, by (score id, revision): at most kCapacity of them
 // and kCapacityBytes together (Compiled::bytes); the newest is kept whatever its size.
 class CompiledCache {
@@ -43,8 +45,8 @@ class CompiledCache {
 };
 
 struct Service {
-  Service(Config c, std::unique_ptr<storage::Store> s, IoPool& pool)
-      : config(std::move(c)), store(std::move(s)), io(pool), rooms(metrics) {}
+  Service(Config c, std::unique_ptr<storage::Store> s, IoPool& pool);
+  ~Service();
   const Config config;
   const std::unique_ptr<storage::Store> store;
   IoPool& io;  // the I/O shards: connections and rooms are spread over them
@@ -53,6 +55,9 @@ struct Service {
   CompiledCache cache;
   std::atomic<bool> draining{false};
   std::atomic<int> exports_running{0};  // exports being written (http/api.hpp)
+  // The shared mode (--store postgresql://): room rows shared by the instances; null with
+  // SQLite. Set once by serve() before the listener starts; declared last, so it goes first.
+  std::unique_ptr<ScaleOut> scale_out;
 
   // A revision's compiled form (from the cache, or compiled now from the stored text).
   // nullptr when the stored text no longer compiles (an engine change); throws StoreError.

@@ -5,6 +5,7 @@
 #include <boost/asio/ip/address.hpp>
 
 #include <charconv>
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -19,6 +20,7 @@
 #include "engine/exports/gltf_export.hpp"
 #include "server/http/router.hpp"
 #include "server/http/sha256.hpp"
+#include "server/scale_out.hpp"
 
 namespace server::http {
 
@@ -28,6 +30,12 @@ extern const std::string_view kProtoJs;      // proto/js/arabesque-proto.mjs, em
 namespace {
 
 using json = nlohmann::json;
+
+std::uint64_t realtime_us() {
+  return static_cast<std::uint64_t>(std::chrono::duration_cast<std::chrono::microseconds>(
+                                        std::chrono::system_clock::now().time_since_epoch())
+                                        .count());
+}
 constexpr std::string_view kServerName = "arabesque/0.1";
 constexpr std::size_t kMaxStaticFile = 64u * 1024u * 1024u;
 
@@ -85,6 +93,13 @@ json score_json(const storage::Revision& r, bool with_text) {
   j["url"] = "/api/scores/" + r.id;
   if (with_text) j["text"] = r.text;
   return j;
+}
+
+// A room row's info; `clients` counts this instance's sockets of it (shared mode).
+rooms::RoomInfo row_info(Service& s, const rooms::RoomRow& row) {
+  const auto local = s.rooms.get(row.id);
+  return rooms::RoomInfo{row.id, row.score, row.tick_rate, local ? local->info().clients : 0,
+                         row.created_us};
 }
 
 json room_json(const rooms::RoomInfo& i, const Request& req) {
@@ -334,6 +349,19 @@ Response create_room(Service& s, const Request& req) {
   auto compiled = s.compiled(*rev);
   if (!compiled)
     return problem_for(req, 500, "Internal Server Error", "the stored score no longer compiles");
+  if (s.scale_out) {
+    // the shared mode: the room is its row; instances make their local room when a socket comes
+    rooms::RoomRow row;
+    row.id = new_id("r-");
+    row.score = proto::ScoreRef{rev->id, rev->revision, rev->title};
+    row.tick_rate = tick;
+    row.state = rooms::Clock(compiled->timeline, realtime_us()).state();
+    row.created_us = static_cast<std::int64_t>(row.state.at_us);
+    s.scale_out->rows().create(row);
+    Response res = json_response(201, req, room_json(row_info(s, row), req));
+    res.set(bhttp::field::location, "/api/rooms/" + row.id);
+    return res;
+  }
   // rooms are spread over the I/O shards; each shard's rooms tick at their own phase
   const std::size_t shard = s.io.next_room_index();
   auto room = std::make_shared<rooms::Room>(
@@ -651,6 +679,7 @@ Response respond(Service& s, const Request& req, const Match& m) {
       case Route::score_delete: {
         if (!s.store->remove(m.id)) return problem_for(req, 404, "Not Found", "no score " + m.id);
         s.cache.forget(m.id);
+        if (s.scale_out) s.scale_out->rows().remove_score(m.id);
         s.rooms.remove_score(m.id);
         return make(204, req, "", "");
       }
@@ -736,17 +765,33 @@ Response respond(Service& s, const Request& req, const Match& m) {
       }
       case Route::rooms_list: {
         json list = json::array();
-        for (const auto& r : s.rooms.list()) list.push_back(room_json(r->info(), req));
+        if (s.scale_out)
+          for (const auto& row : s.scale_out->rows().list())
+            list.push_back(room_json(row_info(s, row), req));
+        else
+          for (const auto& r : s.rooms.list()) list.push_back(room_json(r->info(), req));
         return json_response(200, req, {{"rooms", list}});
       }
       case Route::rooms_create:
         return create_room(s, req);
       case Route::room_get: {
+        if (s.scale_out) {
+          const auto row = s.scale_out->rows().get(m.id);
+          if (!row) return problem_for(req, 404, "Not Found", "no room " + m.id);
+          return json_response(200, req, room_json(row_info(s, *row), req));
+        }
         auto r = s.rooms.get(m.id);
         if (!r) return problem_for(req, 404, "Not Found", "no room " + m.id);
         return json_response(200, req, room_json(r->info(), req));
       }
       case Route::room_delete:
+        if (s.scale_out) {
+          // every instance closes its sockets of the room when it hears of the deletion
+          if (!s.scale_out->rows().remove(m.id))
+            return problem_for(req, 404, "Not Found", "no room " + m.id);
+          s.rooms.remove(m.id, static_cast<std::uint16_t>(proto::ErrorCode::room_closed));
+          return make(204, req, "", "");
+        }
         if (!s.rooms.remove(m.id, static_cast<std::uint16_t>(proto::ErrorCode::room_closed)))
           return problem_for(req, 404, "Not Found", "no room " + m.id);
         return make(204, req, "", "");

@@ -1,5 +1,7 @@
 #include "server/http/session.hpp"
 
+#include "server/scale_out.hpp"
+
 #include <boost/asio/dispatch.hpp>
 #include <boost/asio/post.hpp>
 #include <boost/beast/websocket.hpp>
@@ -262,6 +264,27 @@ void Session::upgrade() {
     return send(std::move(*denied));
   }
   auto room = service_.rooms.get(m.id);
+  if (!room && service_.scale_out && !looked_up_room_) {
+    // the shared mode: a room this instance holds no socket of yet is made from its row, on the
+    // worker pool (the database is never asked on an I/O thread); then the upgrade starts over
+    looked_up_room_ = true;
+    net::post(work_, [self = shared_from_this(), id = m.id] {
+      bool failed = false;
+      try {
+        self->service_.scale_out->local(id);
+      } catch (const storage::StoreError&) {
+        failed = true;
+      }
+      net::post(self->stream_.get_executor(), [self, failed] {
+        if (failed)
+          return self->send(problem(503, "Service Unavailable",
+                                    "the database is unreachable; retry",
+                                    self->parser_->get().version(), false));
+        self->upgrade();
+      });
+    });
+    return;
+  }
   if (!room) return send(problem(404, "Not Found", "no room " + m.id, v, false));
   observe(101);
   log(101, 0);

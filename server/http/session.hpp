@@ -110,6 +110,7 @@ class Session : public std::enable_shared_from_this<Session> {
   std::atomic<std::int64_t> idle_since_us_{0};
   bool draining_ = false;     // close after the current request
   bool handed_over_ = false;  // the socket became a WebSocket
+  bool looked_up_room_ = false;  // the shared mode asked the rows for the upgrade's room
 };
 
 }  // namespace server::http

@@ -16,6 +16,18 @@ Clock::Clock(Timeline t, std::uint64_t now_us) : timeline_(std::move(t)) {
   for (const auto& d : timeline_.dancers) state_.dancers.push_back(d.id);
 }
 
+Clock::Clock(Timeline t, proto::RoomState state)
+    : timeline_(std::move(t)), state_(std::move(state)) {}
+
+bool Clock::adopt(const proto::RoomState& state, std::uint64_t now_us, bool& jumped) {
+  if (state.seq <= state_.seq) return false;
+  const double before = time_at(now_us);
+  const auto dancers = state_.dancers;
+  state_ = state;
+  jumped = std::abs(time_at(now_us) - before) > 1e-6 || dancers != state_.dancers;
+  return true;
+}
+
 double Clock::loop_start() const { return timeline_.bar_start(state_.loop->from_bar); }
 double Clock::loop_end() const { return timeline_.bar_end(state_.loop->to_bar); }
 

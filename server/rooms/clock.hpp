@@ -32,6 +32,13 @@ class Clock {
  public:
   // Paused at 0, tempo 1, no loop, no effort override, every dancer chosen.
   Clock(Timeline t, std::uint64_t now_us);
+  // A clock in `state` (one read back from a room row: server/rooms/shared.hpp).
+  Clock(Timeline t, proto::RoomState state);
+
+  // Takes `state` when its seq is newer than the clock's (a state applied by another instance);
+  // true when it did. The state's discontinuity: `jumped` is set when the score time at
+  // `now_us` or the chosen dancers differ from what the old state gave.
+  bool adopt(const proto::RoomState& state, std::uint64_t now_us, bool& jumped);
 
   const proto::RoomState& state() const { return state_; }
   const Timeline& timeline() const { return timeline_; }

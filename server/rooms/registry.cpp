@@ -13,6 +13,18 @@ std::shared_ptr<Room> Registry::add(std::shared_ptr<Room> room) {
   return room;
 }
 
+std::shared_ptr<Room> Registry::add_or_get(std::shared_ptr<Room> room) {
+  {
+    std::lock_guard lock(mu_);
+    if (auto it = rooms_.find(room->id()); it != rooms_.end()) return it->second;
+    if (rooms_.size() >= kMaxRooms) return nullptr;
+    rooms_[room->id()] = room;
+    metrics_.rooms = static_cast<std::int64_t>(rooms_.size());
+  }
+  room->start();
+  return room;
+}
+
 std::shared_ptr<Room> Registry::get(const std::string& id) const {
   std::lock_guard lock(mu_);
   auto it = rooms_.find(id);

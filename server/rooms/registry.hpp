@@ -20,6 +20,8 @@ class Registry {
   explicit Registry(Metrics& m) : metrics_(m) {}
   // Adds and starts a room; nullptr when kMaxRooms rooms exist already.
   std::shared_ptr<Room> add(std::shared_ptr<Room> room);
+  // The room already registered under room->id(), else adds and starts `room` as add() does.
+  std::shared_ptr<Room> add_or_get(std::shared_ptr<Room> room);
   std::shared_ptr<Room> get(const std::string& id) const;
   std::vector<std::shared_ptr<Room>> list() const;
   // Removes and closes the room with `code`; false when absent.

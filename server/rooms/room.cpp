@@ -31,6 +31,22 @@ Room::Room(net::any_io_executor ex, std::string id, proto::ScoreRef score,
       sample_(engine::skeleton::kJointCount),
       created_us_(static_cast<std::int64_t>(realtime_us())) {}
 
+Room::Room(net::any_io_executor ex, std::string id, proto::ScoreRef score,
+           std::shared_ptr<const scores::Compiled> compiled, double tick_rate, Metrics& metrics,
+           double phase, proto::RoomState state, std::int64_t created_us, Relay relay)
+    : strand_(net::make_strand(ex)),
+      timer_(strand_),
+      id_(std::move(id)),
+      score_(std::move(score)),
+      compiled_(std::move(compiled)),
+      tick_rate_(tick_rate),
+      phase_(phase),
+      metrics_(metrics),
+      clock_(compiled_->timeline, std::move(state)),
+      relay_(std::move(relay)),
+      sample_(engine::skeleton::kJointCount),
+      created_us_(created_us) {}
+
 std::uint64_t Room::now_us() const { return realtime_us(); }
 
 void Room::start() {
@@ -64,7 +80,7 @@ void Room::schedule() {
 void Room::tick() {
   const auto t0 = std::chrono::steady_clock::now();
   const std::uint64_t now = now_us();
-  if (clock_.settle(now)) broadcast_state(nullptr, {});
+  if (!relay_ && clock_.settle(now)) broadcast_state(nullptr, {});
   const double t = clock_.time_at(now);
   const proto::RoomState& st = clock_.state();
   if (st.playing && t < last_time_) discontinuity_ = true;  // loop wrap-around
@@ -162,9 +178,36 @@ void Room::control(std::shared_ptr<Peer> from, proto::Control c) {
       from->deliver_text(std::make_shared<const std::string>(proto::error_json(*err, c.id)));
       return;
     }
+    if (self->relay_) {
+      self->relay_(self, from, std::move(c));
+      return;
+    }
     const auto applied = self->clock_.apply(c.body, self->now_us());
     if (applied.discontinuity) self->discontinuity_ = true;
     self->broadcast_state(from.get(), c.id);
+  });
+}
+
+void Room::adopt(proto::RoomState state, std::shared_ptr<Peer> sender, proto::ClientId id) {
+  net::post(strand_, [self = shared_from_this(), state = std::move(state),
+                      sender = std::move(sender), id = std::move(id)] {
+    if (self->closed_) return;
+    bool jumped = false;
+    if (self->clock_.adopt(state, self->now_us(), jumped)) {
+      if (jumped) self->discontinuity_ = true;
+      self->broadcast_state(sender.get(), id);
+    } else if (sender) {
+      sender->deliver_text(
+          std::make_shared<const std::string>(proto::state_json(self->clock_.state(), id)));
+    }
+  });
+}
+
+void Room::reply_error(std::shared_ptr<Peer> to, proto::Error e, proto::ClientId id) {
+  net::post(strand_, [self = shared_from_this(), to = std::move(to), e = std::move(e),
+                      id = std::move(id)] {
+    if (!self->closed_)
+      to->deliver_text(std::make_shared<const std::string>(proto::error_json(e, id)));
   });
 }
 

@@ -23,6 +23,7 @@
 #include <chrono>
 #include <cstdint>
 #include <functional>
+#include <optional>
 #include <memory>
 #include <mutex>
 #include <string>
@@ -60,6 +61,14 @@ struct RoomInfo {
 
 inline constexpr std::size_t kMaxClientsPerRoom = 64;
 
+class Room;
+
+// The shared mode (server/rooms/shared.hpp): a conductor's control that passed the checks goes
+// to the relay instead of the room's own clock; the relay applies it on the room's row and hands
+// the committed state back with adopt(), or an error with reply_error().
+using Relay = std::function<void(std::shared_ptr<Room> room, std::shared_ptr<Peer> from,
+                                 proto::Control c)>;
+
 class Room : public std::enable_shared_from_this<Room> {
  public:
   // `ex`: the room's I/O shard (server/io_pool.hpp); its WebSockets are moved there too.
@@ -69,6 +78,13 @@ class Room : public std::enable_shared_from_this<Room> {
        std::shared_ptr<const scores::Compiled> compiled, double tick_rate, Metrics& metrics,
        double phase = 0.0);
 
+  // A room in `state` (read from its row) whose controls go to `relay` (the shared mode). Such
+  // a room does not pause itself at the end of the score (a state change is a row's); playing
+  // on, it stays at the end until the next control.
+  Room(boost::asio::any_io_executor ex, std::string id, proto::ScoreRef score,
+       std::shared_ptr<const scores::Compiled> compiled, double tick_rate, Metrics& metrics,
+       double phase, proto::RoomState state, std::int64_t created_us, Relay relay);
+
   void start();  // starts the tick timer
   // Adds a member: it gets the hello now and frames from the next tick. A full room closes
   // the peer with 4101.
@@ -77,6 +93,13 @@ class Room : public std::enable_shared_from_this<Room> {
   // A parsed control message from a conductor: checked against the score, applied, answered
   // (the sender's state copy carries the message's id; errors go to the sender only).
   void control(std::shared_ptr<Peer> from, proto::Control c);
+  // Takes a state committed on the room's row when it is newer than the room's (seq), sends it to
+  // the members, and to `sender` (if any) as the reply to its control `id` (the current state
+  // when an announcement of a newer one came first).
+  void adopt(proto::RoomState state, std::shared_ptr<Peer> sender = {}, proto::ClientId id = {});
+  // The error answering `to`'s control `id`.
+  void reply_error(std::shared_ptr<Peer> to, proto::Error e, proto::ClientId id);
+  const Timeline& timeline() const { return compiled_->timeline; }
   // Closes every member with `code` and stops ticking.
   void close(std::uint16_t code, std::string reason);
 
@@ -106,6 +129,7 @@ class Room : public std::enable_shared_from_this<Room> {
   const double phase_;
   Metrics& metrics_;
   Clock clock_;
+  const Relay relay_;
   std::vector<Member> members_;
   std::uint32_t frame_index_ = 0;
   bool discontinuity_ = true;  // the first frame

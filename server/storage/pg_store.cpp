@@ -1,6 +1,6 @@
 #include "server/storage/pg_store.hpp"
 
-#include <libpq-fe.h>
+#include "server/storage/pg_common.hpp"
 
 #include <chrono>
 #include <cstring>
@@ -9,78 +9,13 @@ namespace server::storage {
 
 namespace {
 
-// A connection found lost; `committing`: the loss happened while COMMIT was in flight.
-struct Lost : StoreError {
-  Lost(const std::string& what, bool during_commit)
-      : StoreError(Kind::unavailable, what), committing(during_commit) {}
-  bool committing;
-};
+using namespace pg;
 
 std::int64_t now_us() {
   return std::chrono::duration_cast<std::chrono::microseconds>(
              std::chrono::system_clock::now().time_since_epoch())
       .count();
 }
-
-std::string trimmed(const char* s) {
-  std::string out = s ? s : "";
-  while (!out.empty() && (out.back() == '\n' || out.back() == ' ')) out.pop_back();
-  return out;
-}
-
-using Result = std::unique_ptr<PGresult, decltype(&PQclear)>;
-
-// Throws the StoreError for a failed statement (res may be null).
-[[noreturn]] void fail(PGconn* c, PGresult* res, const std::string& what, bool committing) {
-  const std::string msg =
-      "PostgreSQL: " + what + ": " + trimmed(res ? PQresultErrorMessage(res) : PQerrorMessage(c));
-  if (PQstatus(c) != CONNECTION_OK) throw Lost(msg, committing);
-  const char* state = res ? PQresultErrorField(res, PG_DIAG_SQLSTATE) : nullptr;
-  const std::string code = state ? state : "";
-  // 57P01-57P03: the server is shutting down or not yet accepting (the connection goes next)
-  if (code.rfind("57P", 0) == 0) throw Lost(msg, committing);
-  if (code == "53100") throw StoreError(StoreError::Kind::full, msg);
-  if (code == "XX001" || code == "XX002") throw StoreError(StoreError::Kind::corrupt, msg);
-  throw StoreError(StoreError::Kind::unavailable, msg);
-}
-
-// One statement with text parameters (nullptr: SQL NULL); throws unless it succeeded.
-Result run(PGconn* c, const char* sql, std::initializer_list<const std::string*> params = {},
-           bool committing = false) {
-  std::vector<const char*> values;
-  for (const auto* p : params) values.push_back(p ? p->c_str() : nullptr);
-  Result r(PQexecParams(c, sql, static_cast<int>(values.size()), nullptr, values.data(), nullptr,
-                        nullptr, 0),
-           &PQclear);
-  const auto st = r ? PQresultStatus(r.get()) : PGRES_FATAL_ERROR;
-  if (st != PGRES_COMMAND_OK && st != PGRES_TUPLES_OK) fail(c, r.get(), sql, committing);
-  return r;
-}
-
-std::string text(const Result& r, int row, int col) {
-  return std::string(PQgetvalue(r.get(), row, col),
-                     static_cast<std::size_t>(PQgetlength(r.get(), row, col)));
-}
-std::int64_t integer(const Result& r, int row, int col) {
-  return std::stoll(PQgetvalue(r.get(), row, col));
-}
-
-// BEGIN ... COMMIT, rolled back unless commit() ran.
-class Transaction {
- public:
-  explicit Transaction(PGconn* c) : c_(c) { run(c, "BEGIN"); }
-  ~Transaction() {
-    if (!done_ && PQstatus(c_) == CONNECTION_OK) PQclear(PQexec(c_, "ROLLBACK"));
-  }
-  void commit() {
-    run(c_, "COMMIT", {}, true);
-    done_ = true;
-  }
-
- private:
-  PGconn* c_;
-  bool done_ = false;
-};
 
 // The schema's migrations: kMigrations[v] takes version v to v + 1.
 constexpr const char* kMigrations[] = {
@@ -100,12 +35,24 @@ CREATE TABLE revisions (
   PRIMARY KEY (score_id, revision)
 );
 )sql",
+    // rooms shared by the instances (server/rooms/shared.hpp); state: JSON text
+    R"sql(
+CREATE TABLE rooms (
+  id TEXT PRIMARY KEY,
+  score_id TEXT NOT NULL,
+  revision INTEGER NOT NULL,
+  title TEXT NOT NULL,
+  tick_rate DOUBLE PRECISION NOT NULL,
+  created_us BIGINT NOT NULL,
+  seq BIGINT NOT NULL,
+  state TEXT NOT NULL
+);
+CREATE INDEX rooms_score ON rooms(score_id);
+)sql",
 };
 static_assert(std::size(kMigrations) == kPgSchemaVersion);
 
 constexpr const char* kMigrationLock = "SELECT pg_advisory_xact_lock(6172946118502)";
-
-void no_notices(void*, const char*) {}
 
 }  // namespace
 
@@ -125,7 +72,8 @@ std::string PgStore::redact(const std::string& uri) {
   return out;
 }
 
-PgStore::PgStore(std::string uri) : uri_(std::move(uri)), where_(redact(uri_)) {}
+PgStore::PgStore(std::string uri)
+    : uri_(std::move(uri)), where_(redact(uri_)), db_(uri_, where_) {}
 
 PgStore::~PgStore() {
   {
@@ -134,78 +82,17 @@ PgStore::~PgStore() {
   }
   stop_cv_.notify_all();
   if (monitor_.joinable()) monitor_.join();
-  if (conn_) PQfinish(conn_);
 }
 
 void PgStore::monitor() {
   std::unique_lock stop(stop_mu_);
-  while (!stop_cv_.wait_for(stop, std::chrono::milliseconds(kPgPingMs), [&] { return stopping_; })) {
-    std::unique_lock lock(mu_, std::try_to_lock);
-    if (!lock.owns_lock()) continue;  // a call is in progress: it sets healthy_
-    try {
-      connect();
-      run(conn_, "SELECT 1");
-      healthy_ = true;
-    } catch (const StoreError&) {
-      drop();
-      healthy_ = false;
-    }
-  }
-}
-
-void PgStore::drop() {
-  if (conn_) PQfinish(conn_);
-  conn_ = nullptr;
-}
-
-void PgStore::connect() {
-  if (conn_ && PQstatus(conn_) == CONNECTION_OK) {
-    // a connection the server closed meanwhile (restart, shutdown) shows up here, before the
-    // call's first statement: read what is pending without blocking
-    if (PQconsumeInput(conn_) && PQstatus(conn_) == CONNECTION_OK) return;
-  }
-  drop();
-  // keywords before "dbname" are defaults; the URI (expanded from dbname) overrides them
-  const char* keys[] = {"connect_timeout", "application_name", "dbname", nullptr};
-  const char* values[] = {"2", "arabesque", uri_.c_str(), nullptr};
-  PGconn* c = PQconnectdbParams(keys, values, 1);
-  if (!c || PQstatus(c) != CONNECTION_OK) {
-    const std::string msg = "cannot connect to " + where_ + ": " +
-                            trimmed(c ? PQerrorMessage(c) : "out of memory");
-    if (c) PQfinish(c);
-    throw StoreError(StoreError::Kind::unavailable, msg);
-  }
-  PQsetNoticeProcessor(c, no_notices, nullptr);
-  conn_ = c;
-}
-
-template <class F>
-auto PgStore::guarded(F&& f) {
-  std::lock_guard lock(mu_);
-  for (int attempt = 0;; ++attempt) {
-    try {
-      connect();
-    } catch (const StoreError&) {
-      healthy_ = false;
-      throw;
-    }
-    try {
-      auto out = f(conn_);
-      healthy_ = true;
-      return out;
-    } catch (const Lost& e) {
-      drop();
-      if (attempt > 0 || e.committing) {
-        healthy_ = false;
-        throw StoreError(StoreError::Kind::unavailable, e.what());
-      }
-    }
-  }
+  while (!stop_cv_.wait_for(stop, std::chrono::milliseconds(kPgPingMs), [&] { return stopping_; }))
+    db_.ping();
 }
 
 std::unique_ptr<PgStore> PgStore::open(const std::string& uri) {
   std::unique_ptr<PgStore> s(new PgStore(uri));
-  s->guarded([&](PGconn* c) {
+  s->db_.guarded([&](PGconn* c) {
     Transaction t(c);
     run(c, kMigrationLock);
     run(c, "CREATE TABLE IF NOT EXISTS arabesque_schema (version INTEGER NOT NULL)");
@@ -236,7 +123,7 @@ std::unique_ptr<PgStore> PgStore::open(const std::string& uri) {
 
 Revision PgStore::create(const std::string& id, const std::string& title,
                          const std::string& summary, const std::string& text) {
-  return guarded([&](PGconn* c) {
+  return db_.guarded([&](PGconn* c) {
     Transaction t(c);
     const std::int64_t now = now_us();
     const std::string at = std::to_string(now);
@@ -253,7 +140,7 @@ Revision PgStore::create(const std::string& id, const std::string& title,
 std::optional<Revision> PgStore::add_revision(const std::string& id, const std::string& title,
                                               const std::string& summary,
                                               const std::string& text) {
-  return guarded([&](PGconn* c) -> std::optional<Revision> {
+  return db_.guarded([&](PGconn* c) -> std::optional<Revision> {
     Transaction t(c);
     // the row lock orders two instances revising the same score
     const Result q = run(c, "SELECT latest FROM scores WHERE id = $1 FOR UPDATE", {&id});
@@ -272,7 +159,7 @@ std::optional<Revision> PgStore::add_revision(const std::string& id, const std::
 }
 
 std::optional<Revision> PgStore::get(const std::string& id, std::optional<int> revision) {
-  return guarded([&](PGconn* c) -> std::optional<Revision> {
+  return db_.guarded([&](PGconn* c) -> std::optional<Revision> {
     const std::string r = revision ? std::to_string(*revision) : std::string();
     const Result q =
         run(c,
@@ -292,7 +179,7 @@ std::optional<Revision> PgStore::get(const std::string& id, std::optional<int> r
 }
 
 std::vector<Revision> PgStore::list() {
-  return guarded([&](PGconn* c) {
+  return db_.guarded([&](PGconn* c) {
     const Result q =
         run(c,
             "SELECT s.id, r.revision, r.created_us, r.title, r.summary "
@@ -313,7 +200,7 @@ std::vector<Revision> PgStore::list() {
 }
 
 bool PgStore::remove(const std::string& id) {
-  return guarded([&](PGconn* c) {
+  return db_.guarded([&](PGconn* c) {
     Transaction t(c);
     run(c, "DELETE FROM revisions WHERE score_id = $1", {&id});
     const Result d = run(c, "DELETE FROM scores WHERE id = $1", {&id});
@@ -323,6 +210,6 @@ bool PgStore::remove(const std::string& id) {
   });
 }
 
-bool PgStore::healthy() { return healthy_; }
+bool PgStore::healthy() { return db_.healthy; }
 
 }  // namespace server::storage

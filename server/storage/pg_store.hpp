@@ -20,6 +20,7 @@
 //  - Connecting gives up after connect_timeout seconds (2 unless the URI sets it).
 #pragma once
 
+#include "server/storage/pg_common.hpp"
 #include "server/storage/store.hpp"
 
 #include <atomic>
@@ -28,11 +29,9 @@
 #include <mutex>
 #include <thread>
 
-struct pg_conn;
-
 namespace server::storage {
 
-inline constexpr int kPgSchemaVersion = 1;
+inline constexpr int kPgSchemaVersion = 2;  // 1: scores, revisions; 2: rooms
 inline constexpr int kPgPingMs = 500;
 
 class PgStore final : public Store {
@@ -58,16 +57,10 @@ class PgStore final : public Store {
 
  private:
   explicit PgStore(std::string uri);
-  void connect();  // (re)connects when there is no good connection; throws unavailable
-  void drop();     // forgets a lost connection
-  template <class F>
-  auto guarded(F&& f);  // under the mutex, connected, retried once on a loss before COMMIT
+  void monitor();  // the ping thread's loop
   const std::string uri_;
   const std::string where_;
-  void monitor();  // the ping thread's loop
-  pg_conn* conn_ = nullptr;
-  std::mutex mu_;
-  std::atomic<bool> healthy_{false};
+  pg::Connection db_;
   std::mutex stop_mu_;
   std::condition_variable stop_cv_;
   bool stopping_ = false;

@@ -49,6 +49,9 @@ target_compile_definitions(server_api_test PRIVATE ARABESQUE_SOURCE_DIR="${PROJE
 arabesque_test(server_hardening_test http/hardening_test.cpp LIBS server_test_support server_service LABELS "server;long")
 arabesque_test(server_tools_api_test http/tools_api_test.cpp LIBS server_test_support server_service LABELS server)
 arabesque_test(server_ws_test ws/session_test.cpp LIBS server_test_support server_service LABELS server)
+arabesque_test(server_scaleout_test scaleout/instances_test.cpp
+               LIBS server_test_support server_service LABELS "server;postgresql"
+               PROPERTIES ${PG_TEST_PROPERTIES})
 foreach(suite server_api_test server_tools_api_test server_ws_test)
   pg_service_suite(${suite})
 endforeach()

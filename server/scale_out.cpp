@@ -1,0 +1,93 @@
+#include "server/scale_out.hpp"
+
+#include <boost/asio/post.hpp>
+
+#include <chrono>
+#include <iostream>
+
+#include "server/service.hpp"
+
+namespace server {
+
+namespace {
+std::uint64_t realtime_us() {
+  return static_cast<std::uint64_t>(std::chrono::duration_cast<std::chrono::microseconds>(
+                                        std::chrono::system_clock::now().time_since_epoch())
+                                        .count());
+}
+}  // namespace
+
+ScaleOut::ScaleOut(Service& s, std::unique_ptr<rooms::SharedRooms> rows)
+    : s_(s), rows_(std::move(rows)) {}
+
+ScaleOut::~ScaleOut() { work_.join(); }
+
+void ScaleOut::listen() {
+  rooms::SharedRooms::Listener l;
+  l.on_state = [this](const std::string& id, const proto::RoomState& st) {
+    if (auto r = s_.rooms.get(id)) r->adopt(st);
+  };
+  l.on_deleted = [this](const std::string& id) {
+    s_.rooms.remove(id, static_cast<std::uint16_t>(proto::ErrorCode::room_closed));
+  };
+  l.on_resync = [this] {
+    for (const auto& r : s_.rooms.list()) {
+      try {
+        if (auto row = rows_->get(r->id()))
+          r->adopt(row->state);
+        else
+          s_.rooms.remove(r->id(), static_cast<std::uint16_t>(proto::ErrorCode::room_closed));
+      } catch (const storage::StoreError& e) {
+        std::cerr << "arabesque serve: cannot re-read room " << r->id() << ": " << e.what()
+                  << std::endl;
+      }
+    }
+  };
+  rows_->listen(std::move(l));
+}
+
+std::shared_ptr<rooms::Room> ScaleOut::local(const std::string& id) {
+  if (auto r = s_.rooms.get(id)) return r;
+  const auto row = rows_->get(id);
+  if (!row) return nullptr;
+  const auto rev = s_.store->get(row->score.id, row->score.revision);
+  if (!rev) return nullptr;
+  auto compiled = s_.compiled(*rev);
+  if (!compiled) return nullptr;
+  const std::size_t shard = s_.io.next_room_index();
+  auto room = std::make_shared<rooms::Room>(
+      s_.io.context(shard).get_executor(), row->id, row->score, compiled, row->tick_rate,
+      s_.metrics, static_cast<double>(shard) / static_cast<double>(s_.io.size()), row->state,
+      row->created_us,
+      [this](std::shared_ptr<rooms::Room> r, std::shared_ptr<rooms::Peer> from, proto::Control c) {
+        control(std::move(r), std::move(from), std::move(c));
+      });
+  return s_.rooms.add_or_get(room);
+}
+
+void ScaleOut::control(std::shared_ptr<rooms::Room> room, std::shared_ptr<rooms::Peer> from,
+                       proto::Control c) {
+  boost::asio::post(work_, [this, room = std::move(room), from = std::move(from),
+                            c = std::move(c)]() mutable {
+    try {
+      const auto st = rows_->control(room->id(), [&](const proto::RoomState& old) {
+        rooms::Clock k(room->timeline(), old);
+        k.apply(c.body, realtime_us());
+        return k.state();
+      });
+      if (st)
+        room->adopt(*st, std::move(from), c.id);
+      else
+        room->reply_error(std::move(from),
+                          {proto::ErrorCode::internal, "the room no longer exists"}, c.id);
+    } catch (const storage::StoreError& e) {
+      s_.metrics.storage_errors++;
+      room->reply_error(std::move(from),
+                        {proto::ErrorCode::internal,
+                         "the database is unreachable; nothing was changed: retry"},
+                        c.id);
+    }
+  });
+}
+
+}  // namespace server

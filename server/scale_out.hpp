@@ -1,0 +1,47 @@
+// The shared mode's glue between the room rows (rooms::SharedRooms, PostgreSQL) and this
+// instance's rooms (rooms::Registry): present only with `serve --store postgresql://...`.
+//
+// Contract:
+//  - A room exists where its row exists; an instance makes its local Room (compiled revision,
+//    a shard, the row's state) when a socket of the room arrives (local()), and ticks it from
+//    the state it last adopted.
+//  - A conductor's control is applied on the row in one transaction (on this object's worker
+//    thread, never on an I/O thread); the committed state goes to the local room at once and to
+//    every other instance by the row's announcement. A failure answers the conductor with error
+//    4008 (`internal`) and changes nothing.
+//  - Announcements: a newer state is adopted by the local room, a deleted row closes it (4100),
+//    a resync re-reads every local room's row.
+#pragma once
+
+#include <boost/asio/thread_pool.hpp>
+
+#include <memory>
+#include <string>
+
+#include "server/rooms/room.hpp"
+#include "server/rooms/shared.hpp"
+
+namespace server {
+
+struct Service;
+
+class ScaleOut {
+ public:
+  ScaleOut(Service& s, std::unique_ptr<rooms::SharedRooms> rows);
+  ~ScaleOut();
+  rooms::SharedRooms& rows() { return *rows_; }
+  // Starts hearing the rows' announcements.
+  void listen();
+  // This instance's Room of room `id`, made from its row when there is none yet; nullptr when
+  // there is no such row (or this instance has its maximum of rooms). Throws StoreError.
+  std::shared_ptr<rooms::Room> local(const std::string& id);
+
+ private:
+  void control(std::shared_ptr<rooms::Room> room, std::shared_ptr<rooms::Peer> from,
+               proto::Control c);
+  Service& s_;
+  std::unique_ptr<rooms::SharedRooms> rows_;
+  boost::asio::thread_pool work_{1};
+};
+
+}  // namespace server

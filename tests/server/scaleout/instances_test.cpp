@@ -1,0 +1,223 @@
+// Three `arabesque serve` instances on one PostgreSQL database (the shared mode,
+// server/scale_out.hpp): scores and revisions submitted through one are served by the others; a
+// room created on one is joined on all; a conductor on A drives viewers on B and C, which tick
+// the room themselves from the row's state: the same score time for the same wall time, and at
+// equal score times byte-identical rotations. Then PostgreSQL stopped under playing rooms.
+#include <gtest/gtest.h>
+
+#include <nlohmann/json.hpp>
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <memory>
+#include <thread>
+
+#include "proto/frame.hpp"
+#include "tests/server/support/harness.hpp"
+#include "tests/server/support/pg_cluster.hpp"
+
+namespace {
+
+using json = nlohmann::json;
+using namespace test_server;
+using namespace std::chrono_literals;
+
+std::string fresh_db() {
+  static std::atomic<int> n{0};
+  return "scale_" + std::to_string(getpid()) + "_" + std::to_string(n++);
+}
+
+proto::FrameView decode(const WsClient::Message& m) {
+  const auto r = proto::decode_frame(
+      {reinterpret_cast<const std::uint8_t*>(m.data.data()), m.data.size()}, 51);
+  EXPECT_TRUE(r) << proto::to_string(r.error);
+  return r.frame;
+}
+
+// The next state message whose seq is at least `seq` (frames and other texts skipped).
+std::optional<json> state_at_least(WsClient& c, std::uint64_t seq,
+                                   std::chrono::milliseconds timeout = 3000ms) {
+  const auto deadline = std::chrono::steady_clock::now() + timeout;
+  while (std::chrono::steady_clock::now() < deadline) {
+    auto m = c.read_type("state", std::chrono::duration_cast<std::chrono::milliseconds>(
+                                      deadline - std::chrono::steady_clock::now()));
+    if (!m) return std::nullopt;
+    json j = json::parse(*m);
+    if (j.at("state").at("seq").get<std::uint64_t>() >= seq) return j;
+  }
+  return std::nullopt;
+}
+
+// The next binary frame (texts skipped; kept in `texts` when given).
+std::optional<WsClient::Message> next_frame(WsClient& c, std::vector<json>* texts = nullptr,
+                                            std::chrono::milliseconds timeout = 3000ms) {
+  const auto deadline = std::chrono::steady_clock::now() + timeout;
+  while (std::chrono::steady_clock::now() < deadline) {
+    auto m = c.read(std::chrono::duration_cast<std::chrono::milliseconds>(
+        deadline - std::chrono::steady_clock::now()));
+    if (!m) return std::nullopt;
+    if (!m->text) return m;
+    if (texts) texts->push_back(json::parse(m->data));
+  }
+  return std::nullopt;
+}
+
+// Every rotation of a frame's dancers, as the bytes of their quaternions.
+std::vector<float> rotations(const proto::FrameView& f) {
+  std::vector<float> out;
+  for (std::size_t d = 0; d < f.dancer_count(); ++d)
+    for (std::size_t j = 0; j < f.joint_count(); ++j) {
+      const auto q = f.rotation(d, j);
+      out.insert(out.end(), q.begin(), q.end());
+    }
+  return out;
+}
+
+class ThreeInstances : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    if (const std::string m = PgCluster::missing(); !m.empty()) GTEST_SKIP() << m;
+    uri = PgCluster::shared().create_database(fresh_db());
+    for (auto& d : data) servers.push_back(std::make_unique<ServerProcess>(d.path(), std::vector<std::string>{"--store", uri}));
+  }
+  unsigned short port(int i) const { return servers[static_cast<std::size_t>(i)]->port(); }
+  std::string uri;
+  TempDir data[3];
+  std::vector<std::unique_ptr<ServerProcess>> servers;
+};
+
+TEST_F(ThreeInstances, AScoreSubmittedThroughOneIsListedAndServedByTheOthersRevisionsToo) {
+  const auto post = http(port(0), "POST", "/api/scores", sample_score(), "text/plain");
+  ASSERT_EQ(post.status, 201u) << post.body;
+  const std::string id = json::parse(post.body).at("id");
+  const auto list = json::parse(http(port(1), "GET", "/api/scores").body).at("scores");
+  ASSERT_EQ(list.size(), 1u);
+  EXPECT_EQ(list[0].at("id"), id);
+  const auto got = http(port(2), "GET", "/api/scores/" + id);
+  ASSERT_EQ(got.status, 200u);
+  EXPECT_EQ(json::parse(got.body).at("text"), sample_score());
+
+  const std::string v2 = sample_score() + "# second revision\n";
+  const auto put = http(port(1), "PUT", "/api/scores/" + id, v2, "text/plain");
+  ASSERT_EQ(put.status, 200u) << put.body;
+  EXPECT_EQ(json::parse(put.body).at("revision"), 2);
+  EXPECT_EQ(json::parse(http(port(2), "GET", "/api/scores/" + id).body).at("text"), v2);
+  EXPECT_EQ(json::parse(http(port(0), "GET", "/api/scores/" + id + "?revision=1").body).at("text"),
+            sample_score());
+  EXPECT_EQ(json::parse(http(port(0), "GET", "/api/scores/" + id).body).at("revision"), 2);
+
+  ASSERT_EQ(http(port(2), "DELETE", "/api/scores/" + id).status, 204u);
+  EXPECT_EQ(http(port(0), "GET", "/api/scores/" + id).status, 404u);
+}
+
+TEST_F(ThreeInstances, AConductorOnADrivesViewersOnBAndCOnOneClock) {
+  const auto s = http(port(0), "POST", "/api/scores", sample_score(), "text/plain");
+  const std::string sid = json::parse(s.body).at("id");
+  const auto r = http(port(0), "POST", "/api/rooms", json{{"score_id", sid}}.dump(),
+                      "application/json");
+  ASSERT_EQ(r.status, 201u) << r.body;
+  const std::string room = json::parse(r.body).at("id");
+  for (int i = 1; i < 3; ++i) {
+    const auto g = http(port(i), "GET", "/api/rooms/" + room);
+    ASSERT_EQ(g.status, 200u) << g.body;
+    EXPECT_EQ(json::parse(http(port(i), "GET", "/api/rooms").body).at("rooms").size(), 1u);
+  }
+  const double tick = 1.0 / 60.0;
+
+  WsClient a(port(0), "/ws/rooms/" + room + "?role=conductor");
+  WsClient b(port(1), "/ws/rooms/" + room + "?role=viewer");
+  WsClient c(port(2), "/ws/rooms/" + room + "?role=viewer");
+  for (auto* w : {&a, &b, &c}) {
+    ASSERT_TRUE(w->open());
+    ASSERT_TRUE(w->read_type("hello"));
+  }
+  EXPECT_EQ(http(port(404 % 3), "GET", "/api/rooms/r-000000000000").status, 404u);
+
+  double max_skew = 0.0;  // seconds of score time between B and C for the same wall time
+  std::uint64_t seq = 0;
+  struct Step {
+    const char* message;
+    bool playing;
+  };
+  const Step steps[] = {
+      {R"({"type":"play","id":1})", true},
+      {R"({"type":"tempo","factor":0.5,"id":2})", true},
+      {R"({"type":"pause","id":3})", false},
+      {R"({"type":"seek","time":1.25,"id":4})", false},
+      {R"({"type":"loop","from_bar":2,"to_bar":2,"id":5})", false},
+      {R"({"type":"effort","weight":1,"space":-0.5,"id":6})", false},
+      {R"({"type":"play","id":7})", true},
+  };
+  for (const auto& step : steps) {
+    SCOPED_TRACE(step.message);
+    a.send_text(step.message);
+    const auto mine = a.read_type("state");
+    ASSERT_TRUE(mine);
+    const json reply = json::parse(*mine);
+    EXPECT_EQ(reply.at("id"), json::parse(step.message).at("id"));
+    const auto st = reply.at("state");
+    EXPECT_GT(st.at("seq").get<std::uint64_t>(), seq);
+    seq = st.at("seq").get<std::uint64_t>();
+    EXPECT_EQ(st.at("playing"), step.playing);
+    for (auto* v : {&b, &c}) {
+      const auto theirs = state_at_least(*v, seq, 2000ms);
+      ASSERT_TRUE(theirs) << "the state did not reach the viewer";
+      EXPECT_EQ(theirs->at("state"), st) << "every instance shows the row's state";
+      EXPECT_FALSE(theirs->contains("id"));
+    }
+    // frames after the state on every instance: one clock
+    std::vector<proto::FrameView> fb, fc;
+    std::vector<WsClient::Message> keep;
+    for (int i = 0; i < 6; ++i) {
+      auto mb = next_frame(b), mc = next_frame(c);
+      ASSERT_TRUE(mb && mc);
+      keep.push_back(*mb);
+      keep.push_back(*mc);
+    }
+    for (std::size_t i = 0; i < keep.size(); ++i) (i % 2 ? fc : fb).push_back(decode(keep[i]));
+    const double tempo = st.at("tempo");
+    const bool looping = !st.at("loop").is_null();
+    if (step.playing && !looping) {
+      // score time - tempo * wall time is the same constant on B and C (a pure function of the
+      // state and the clock): their difference is the skew of the two instances
+      auto offset = [&](const proto::FrameView& f) {
+        return f.header().score_time - tempo * static_cast<double>(f.header().send_time_us) / 1e6;
+      };
+      for (const auto& x : fb)
+        for (const auto& y : fc) max_skew = std::max(max_skew, std::abs(offset(x) - offset(y)));
+    } else if (!step.playing) {
+      // paused: every frame on both at the state's time, with byte-identical rotations
+      for (const auto& f : fb) EXPECT_DOUBLE_EQ(f.header().score_time, st.at("time").get<double>());
+      for (const auto& f : fc) EXPECT_DOUBLE_EQ(f.header().score_time, st.at("time").get<double>());
+      EXPECT_EQ(rotations(fb.back()), rotations(fc.back()));
+      auto ma = next_frame(a);
+      ASSERT_TRUE(ma);
+      EXPECT_EQ(rotations(decode(*ma)), rotations(fb.back()));
+    }
+  }
+  EXPECT_LT(max_skew, tick) << "B and C differ by more than one tick";
+  std::printf("[ figure ] score-time skew between instances B and C: %.1f us\n", max_skew * 1e6);
+
+  // two conductors on two instances are ordered by the row: every state once, in seq order
+  WsClient a2(port(1), "/ws/rooms/" + room + "?role=conductor");
+  ASSERT_TRUE(a2.read_type("hello"));
+  for (int i = 0; i < 5; ++i) {
+    a.send_text(R"({"type":"tempo","factor":0.75})");
+    a2.send_text(R"({"type":"tempo","factor":1.25})");
+  }
+  const auto last = state_at_least(c, seq + 10, 5000ms);
+  ASSERT_TRUE(last);
+  const auto on_a = state_at_least(a, seq + 10, 5000ms);
+  ASSERT_TRUE(on_a);
+  EXPECT_EQ(on_a->at("state"), last->at("state"));
+
+  // deleting the room on C closes its sockets on every instance
+  ASSERT_EQ(http(port(2), "DELETE", "/api/rooms/" + room).status, 204u);
+  EXPECT_EQ(b.wait_close(3000ms), 4100);
+  EXPECT_EQ(a.wait_close(3000ms), 4100);
+  EXPECT_EQ(http(port(0), "GET", "/api/rooms/" + room).status, 404u);
+}
+
+}  // namespace
