@@ -221,3 +221,95 @@ TEST_F(ThreeInstances, AConductorOnADrivesViewersOnBAndCOnOneClock) {
 }
 
 }  // namespace
+
+namespace {
+
+// Polls `target` on `port` until its status is `want` (or `timeout`); true when it was.
+bool status_becomes(unsigned short port, const std::string& target, unsigned want,
+                    std::chrono::milliseconds timeout) {
+  const auto deadline = std::chrono::steady_clock::now() + timeout;
+  while (std::chrono::steady_clock::now() < deadline) {
+    if (http(port, "GET", target).status == want) return true;
+    std::this_thread::sleep_for(50ms);
+  }
+  return false;
+}
+
+// Frames for `span` on `c`: their count and the score time they advanced by.
+std::pair<int, double> frames_for(WsClient& c, std::chrono::milliseconds span) {
+  const auto until = std::chrono::steady_clock::now() + span;
+  int n = 0;
+  double first = -1, last = -1;
+  while (std::chrono::steady_clock::now() < until) {
+    auto m = next_frame(c, nullptr, 1000ms);
+    if (!m) break;
+    const auto f = decode(*m);
+    if (first < 0) first = f.header().score_time;
+    last = f.header().score_time;
+    ++n;
+  }
+  return {n, last - first};
+}
+
+TEST(PostgresqlOutage, RoomsPlayOnControlAndWritesAnswer503AndReadyzFollows) {
+  if (const std::string m = PgCluster::missing(); !m.empty()) GTEST_SKIP() << m;
+  PgCluster own;  // its own cluster: this test stops it
+  const std::string uri = own.create_database("arabesque");
+  TempDir da, db;
+  ServerProcess a(da.path(), {"--store", uri});
+  ServerProcess b(db.path(), {"--store", uri});
+  const auto s = http(a.port(), "POST", "/api/scores", sample_score(), "text/plain");
+  ASSERT_EQ(s.status, 201u);
+  const std::string sid = json::parse(s.body).at("id");
+  const std::string room = json::parse(http(a.port(), "POST", "/api/rooms",
+                                            json{{"score_id", sid}}.dump(), "application/json")
+                                           .body)
+                               .at("id");
+  WsClient conductor(a.port(), "/ws/rooms/" + room + "?role=conductor");
+  WsClient viewer(b.port(), "/ws/rooms/" + room + "?role=viewer");
+  ASSERT_TRUE(conductor.read_type("hello"));
+  ASSERT_TRUE(viewer.read_type("hello"));
+  conductor.send_text(R"({"type":"loop","from_bar":1,"to_bar":2,"id":1})");
+  conductor.send_text(R"({"type":"play","id":2})");
+  ASSERT_TRUE(state_at_least(viewer, 2));  // seq 0 at the start, then one per control
+  ASSERT_EQ(http(a.port(), "GET", "/readyz").status, 200u);
+
+  own.stop();
+  // frames keep flowing on both instances, the score time advancing
+  for (auto* w : {&conductor, &viewer}) {
+    const auto [n, advanced] = frames_for(*w, 500ms);
+    EXPECT_GE(n, 20) << "frames stopped while PostgreSQL is down";
+    EXPECT_GT(advanced, 0.2);
+  }
+  // control: error 4008 with the message's id, and no state
+  conductor.send_text(R"({"type":"pause","id":3})");
+  auto err = conductor.read_type("error", 3000ms);
+  ASSERT_TRUE(err);
+  EXPECT_EQ(json::parse(*err).at("code"), 4008);
+  EXPECT_EQ(json::parse(*err).at("id"), 3);
+  // writes: 503 problem+json; /readyz follows on both
+  const auto w = http(a.port(), "POST", "/api/scores", sample_score(), "text/plain");
+  EXPECT_EQ(w.status, 503u);
+  EXPECT_NE(w.header("content-type").find("application/problem+json"), std::string::npos);
+  EXPECT_TRUE(status_becomes(a.port(), "/readyz", 503, 3000ms));
+  EXPECT_TRUE(status_becomes(b.port(), "/readyz", 503, 3000ms));
+  // still playing (the pause was refused)
+  EXPECT_GT(frames_for(viewer, 200ms).second, 0.05);
+
+  own.start();
+  EXPECT_TRUE(status_becomes(a.port(), "/readyz", 200, 5000ms));
+  EXPECT_TRUE(status_becomes(b.port(), "/readyz", 200, 5000ms));
+  conductor.send_text(R"({"type":"pause","id":4})");
+  const auto st = state_at_least(conductor, 3, 3000ms);
+  ASSERT_TRUE(st);
+  EXPECT_EQ(st->at("id"), 4);
+  EXPECT_EQ(st->at("state").at("seq"), 3) << "the refused pause changed nothing";
+  EXPECT_EQ(st->at("state").at("playing"), false);
+  const auto on_b = state_at_least(viewer, st->at("state").at("seq").get<std::uint64_t>(), 3000ms);
+  ASSERT_TRUE(on_b);
+  EXPECT_EQ(on_b->at("state"), st->at("state"));
+  EXPECT_EQ(http(b.port(), "POST", "/api/scores", sample_score(), "text/plain").status, 201u);
+  EXPECT_EQ(http(b.port(), "GET", "/api/scores/" + sid).status, 200u) << "an acknowledged score was lost";
+}
+
+}  // namespace
