@@ -30,6 +30,8 @@ const char* const kServeUsage =
     "                   database: postgresql://[user[:password]@][host][:port]/dbname[?...]\n"
     "                   (ARABESQUE_STORE; default: the data folder). Many instances may share\n"
     "                   one database; the schema is created or migrated at start-up\n"
+    "  --room-expiry S  with --store: a room with no WebSocket on any instance for S seconds\n"
+    "                   ends (ARABESQUE_ROOM_EXPIRY; 1-86400, default 600)\n"
     "  --tick-hz N      frames per second of new rooms, 10-120 (ARABESQUE_TICK_HZ; default 60)\n"
     "  --origin ORIGIN  also allow browser pages from ORIGIN (e.g. http://tablet.local:8080);\n"
     "                   repeatable (ARABESQUE_ORIGIN, comma-separated). Same-origin pages\n"
@@ -109,7 +111,8 @@ Config parse_config(int argc, char** argv, int first,
                             {"--web", "ARABESQUE_WEB", {}},
                             {"--threads", "ARABESQUE_THREADS", {}},
                             {"--max-db-mib", "ARABESQUE_MAX_DB_MIB", {}},
-                            {"--store", "ARABESQUE_STORE", {}}};
+                            {"--store", "ARABESQUE_STORE", {}},
+                            {"--room-expiry", "ARABESQUE_ROOM_EXPIRY", {}}};
   for (auto& x : s)
     if (const char* v = getenv(x.env)) x.value = v;
   if (const char* v = getenv("ARABESQUE_ORIGIN")) {
@@ -207,6 +210,12 @@ Config parse_config(int argc, char** argv, int first,
       c.error = "--max-db-mib takes a number 1-10000000, not \"" + *get("--max-db-mib") + "\"";
     else
       c.max_db_bytes = static_cast<std::uint64_t>(v * 1024 * 1024);
+  }
+  if (get("--room-expiry")) {
+    if (!number(*get("--room-expiry"), 1, 86400, v))
+      c.error = "--room-expiry takes seconds 1-86400, not \"" + *get("--room-expiry") + "\"";
+    else
+      c.room_expiry_s = v;
   }
   c.data_dir = get("--data") ? *get("--data") : default_data_dir(getenv);
   if (get("--store") && c.error.empty()) {

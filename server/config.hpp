@@ -27,6 +27,7 @@ struct Config {
   int threads = 2;                   // I/O threads (1..64)
   std::uint64_t max_db_bytes = 0;    // storage quota for the SQLite database; 0: none
   std::string store;                 // a postgresql:// URI; empty: SQLite in data_dir
+  double room_expiry_s = 600;        // shared mode: a room with no socket anywhere this long ends
   bool help = false;
   std::string error;  // non-empty: a usage error
 };

@@ -20,7 +20,45 @@ std::uint64_t realtime_us() {
 ScaleOut::ScaleOut(Service& s, std::unique_ptr<rooms::SharedRooms> rows)
     : s_(s), rows_(std::move(rows)) {}
 
-ScaleOut::~ScaleOut() { work_.join(); }
+ScaleOut::~ScaleOut() {
+  {
+    std::lock_guard lock(stop_mu_);
+    stopping_ = true;
+  }
+  stop_cv_.notify_all();
+  if (heartbeat_.joinable()) heartbeat_.join();
+  work_.join();
+}
+
+void ScaleOut::heartbeat_loop() {
+  const auto expiry = std::chrono::duration<double>(s_.config.room_expiry_s);
+  std::unique_lock stop(stop_mu_);
+  while (!stop_cv_.wait_for(stop, std::chrono::milliseconds(rooms::kHeartbeatMs),
+                            [&] { return stopping_; })) {
+    std::vector<std::pair<std::string, std::size_t>> local;
+    const auto now = std::chrono::steady_clock::now();
+    for (const auto& r : s_.rooms.list()) {
+      const std::size_t n = r->info().clients;
+      local.emplace_back(r->id(), n);
+      if (n > 0) {
+        idle_since_.erase(r->id());
+      } else if (auto [it, fresh] = idle_since_.try_emplace(r->id(), now);
+                 !fresh && now - it->second > expiry) {
+        // nobody here for the expiry time: this instance stops ticking it
+        s_.rooms.remove(r->id(), static_cast<std::uint16_t>(proto::ErrorCode::room_closed));
+        idle_since_.erase(it);
+      }
+    }
+    try {
+      for (const auto& id : rows_->heartbeat(
+               local, static_cast<std::int64_t>(s_.config.room_expiry_s * 1e6)))
+        s_.rooms.remove(id, static_cast<std::uint16_t>(proto::ErrorCode::room_closed));
+      for (const auto& r : s_.rooms.list()) r->set_elsewhere(rows_->sockets_elsewhere(r->id()));
+    } catch (const storage::StoreError& e) {
+      // the database is unreachable: the rooms play on; the next heartbeat tries again
+    }
+  }
+}
 
 void ScaleOut::listen() {
   rooms::SharedRooms::Listener l;
@@ -44,6 +82,7 @@ void ScaleOut::listen() {
     }
   };
   rows_->listen(std::move(l));
+  heartbeat_ = std::thread([this] { heartbeat_loop(); });
 }
 
 std::shared_ptr<rooms::Room> ScaleOut::local(const std::string& id) {
@@ -54,6 +93,7 @@ std::shared_ptr<rooms::Room> ScaleOut::local(const std::string& id) {
   if (!rev) return nullptr;
   auto compiled = s_.compiled(*rev);
   if (!compiled) return nullptr;
+  const std::size_t elsewhere = rows_->sockets_elsewhere(id);
   const std::size_t shard = s_.io.next_room_index();
   auto room = std::make_shared<rooms::Room>(
       s_.io.context(shard).get_executor(), row->id, row->score, compiled, row->tick_rate,
@@ -62,6 +102,7 @@ std::shared_ptr<rooms::Room> ScaleOut::local(const std::string& id) {
       [this](std::shared_ptr<rooms::Room> r, std::shared_ptr<rooms::Peer> from, proto::Control c) {
         control(std::move(r), std::move(from), std::move(c));
       });
+  room->set_elsewhere(elsewhere);
   return s_.rooms.add_or_get(room);
 }
 

@@ -11,12 +11,22 @@
 //    4008 (`internal`) and changes nothing.
 //  - Announcements: a newer state is adopted by the local room, a deleted row closes it (4100),
 //    a resync re-reads every local room's row.
+//  - Presence (a thread, every rooms::kHeartbeatMs): this instance's rooms and their sockets
+//    are recorded; each local room learns the sockets elsewhere (for room_full across
+//    instances, as of the last heartbeats); a room with no socket on any instance for
+//    --room-expiry seconds ends everywhere. A local room with no socket here is dropped from
+//    this instance after the same time (its row lives on while others hold sockets).
 #pragma once
 
 #include <boost/asio/thread_pool.hpp>
 
+#include <chrono>
+#include <condition_variable>
+#include <map>
 #include <memory>
+#include <mutex>
 #include <string>
+#include <thread>
 
 #include "server/rooms/room.hpp"
 #include "server/rooms/shared.hpp"
@@ -30,7 +40,7 @@ class ScaleOut {
   ScaleOut(Service& s, std::unique_ptr<rooms::SharedRooms> rows);
   ~ScaleOut();
   rooms::SharedRooms& rows() { return *rows_; }
-  // Starts hearing the rows' announcements.
+  // Starts hearing the rows' announcements and the presence heartbeat.
   void listen();
   // This instance's Room of room `id`, made from its row when there is none yet; nullptr when
   // there is no such row (or this instance has its maximum of rooms). Throws StoreError.
@@ -39,9 +49,15 @@ class ScaleOut {
  private:
   void control(std::shared_ptr<rooms::Room> room, std::shared_ptr<rooms::Peer> from,
                proto::Control c);
+  void heartbeat_loop();
   Service& s_;
   std::unique_ptr<rooms::SharedRooms> rows_;
   boost::asio::thread_pool work_{1};
+  std::mutex stop_mu_;
+  std::condition_variable stop_cv_;
+  bool stopping_ = false;
+  std::map<std::string, std::chrono::steady_clock::time_point> idle_since_;  // heartbeat thread
+  std::thread heartbeat_;
 };
 
 }  // namespace server

@@ -138,7 +138,7 @@ void Room::join(std::shared_ptr<Peer> peer, proto::Role role) {
                             "room closed");
       return;
     }
-    if (self->members_.size() >= kMaxClientsPerRoom) {
+    if (self->members_.size() + self->elsewhere_ >= kMaxClientsPerRoom) {
       peer->close_from_room(static_cast<std::uint16_t>(proto::ErrorCode::room_full), "room full");
       return;
     }

@@ -86,8 +86,8 @@ class Room : public std::enable_shared_from_this<Room> {
        double phase, proto::RoomState state, std::int64_t created_us, Relay relay);
 
   void start();  // starts the tick timer
-  // Adds a member: it gets the hello now and frames from the next tick. A full room closes
-  // the peer with 4101.
+  // Adds a member: it gets the hello now and frames from the next tick. A full room (its
+  // members and the sockets elsewhere reach kMaxClientsPerRoom) closes the peer with 4101.
   void join(std::shared_ptr<Peer> peer, proto::Role role);
   void leave(const Peer* peer);
   // A parsed control message from a conductor: checked against the score, applied, answered
@@ -100,6 +100,9 @@ class Room : public std::enable_shared_from_this<Room> {
   // The error answering `to`'s control `id`.
   void reply_error(std::shared_ptr<Peer> to, proto::Error e, proto::ClientId id);
   const Timeline& timeline() const { return compiled_->timeline; }
+  // The shared mode: sockets of this room on the other instances (their last heartbeats); a
+  // join counts them against kMaxClientsPerRoom. Any thread.
+  void set_elsewhere(std::size_t n) { elsewhere_ = n; }
   // Closes every member with `code` and stops ticking.
   void close(std::uint16_t code, std::string reason);
 
@@ -141,6 +144,7 @@ class Room : public std::enable_shared_from_this<Room> {
   std::vector<proto::DancerPose> poses_;  // per chosen dancer, reused each tick
   std::vector<glm::quat> sample_;
 
+  std::atomic<std::size_t> elsewhere_{0};
   mutable std::mutex info_mu_;  // guards info_clients_ for info()
   std::size_t info_clients_ = 0;
   const std::int64_t created_us_;

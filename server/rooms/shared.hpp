@@ -17,6 +17,7 @@
 #include <functional>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "proto/messages.hpp"
@@ -30,6 +31,9 @@ struct RoomRow {
   std::int64_t created_us = 0;
   proto::RoomState state;
 };
+
+inline constexpr int kHeartbeatMs = 1000;                // presence rows are refreshed this often
+inline constexpr std::int64_t kPresenceStaleUs = 3000000;  // an instance silent this long is gone
 
 class SharedRooms {
  public:
@@ -46,6 +50,15 @@ class SharedRooms {
   virtual std::optional<proto::RoomState> control(
       const std::string& id,
       const std::function<proto::RoomState(const proto::RoomState&)>& apply) = 0;
+
+  // Presence: records that this instance holds `local` (room id, its sockets here) now, marks
+  // those rooms with sockets active, forgets this instance's rows of other rooms and the rows
+  // of instances silent for kPresenceStaleUs, and ends (deletes and announces) the rooms with
+  // no socket on any instance for `expiry_us`. Returns the ended rooms' ids.
+  virtual std::vector<std::string> heartbeat(
+      const std::vector<std::pair<std::string, std::size_t>>& local, std::int64_t expiry_us) = 0;
+  // The sockets of room `id` on the other instances, by their last heartbeats.
+  virtual std::size_t sockets_elsewhere(const std::string& id) = 0;
 
   struct Listener {
     std::function<void(const std::string& id, const proto::RoomState&)> on_state;

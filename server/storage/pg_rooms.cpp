@@ -68,8 +68,9 @@ void PgRooms::create(const rooms::RoomRow& row) {
     const std::string seq = std::to_string(row.state.seq);
     const std::string state = rooms::state_to_json(row.state);
     run(c,
-        "INSERT INTO rooms(id, score_id, revision, title, tick_rate, created_us, seq, state) "
-        "VALUES($1, $2, $3::integer, $4, $5::double precision, $6::bigint, $7::bigint, $8)",
+        "INSERT INTO rooms(id, score_id, revision, title, tick_rate, created_us, seq, state, "
+        "active_us) "
+        "VALUES($1, $2, $3::integer, $4, $5::double precision, $6::bigint, $7::bigint, $8, $6::bigint)",
         {&row.id, &row.score.id, &rev, &row.score.title, &tick, &created, &seq, &state});
     return 0;
   });
@@ -129,6 +130,55 @@ std::optional<proto::RoomState> PgRooms::control(
     announce(c, id, state);
     t.commit();
     return next;
+  });
+}
+
+std::vector<std::string> PgRooms::heartbeat(
+    const std::vector<std::pair<std::string, std::size_t>>& local, std::int64_t expiry_us) {
+  return db_.guarded([&](PGconn* c) {
+    const std::int64_t now = std::chrono::duration_cast<std::chrono::microseconds>(
+                                 std::chrono::system_clock::now().time_since_epoch())
+                                 .count();
+    const std::string now_s = std::to_string(now);
+    const std::string stale = std::to_string(now - rooms::kPresenceStaleUs);
+    const std::string expired = std::to_string(now - expiry_us);
+    Transaction t(c);
+    run(c, "DELETE FROM presence WHERE instance = $1 OR seen_us < $2::bigint", {&instance_, &stale});
+    for (const auto& [id, sockets] : local) {
+      const std::string n = std::to_string(sockets);
+      run(c,
+          "INSERT INTO presence(instance, room_id, sockets, seen_us) "
+          "VALUES($1, $2, $3::integer, $4::bigint)",
+          {&instance_, &id, &n, &now_s});
+      if (sockets > 0)
+        run(c, "UPDATE rooms SET active_us = $2::bigint WHERE id = $1", {&id, &now_s});
+    }
+    // a room is active while any fresh presence row has sockets in it
+    const Result ended = run(c,
+        "DELETE FROM rooms r WHERE r.active_us < $1::bigint AND NOT EXISTS ("
+        "SELECT 1 FROM presence p WHERE p.room_id = r.id AND p.sockets > 0) RETURNING r.id",
+        {&expired});
+    std::vector<std::string> out;
+    for (int i = 0, n = PQntuples(ended.get()); i < n; ++i) {
+      out.push_back(text(ended, i, 0));
+      announce(c, out.back(), "deleted");
+    }
+    t.commit();
+    return out;
+  });
+}
+
+std::size_t PgRooms::sockets_elsewhere(const std::string& id) {
+  return db_.guarded([&](PGconn* c) {
+    const std::int64_t now = std::chrono::duration_cast<std::chrono::microseconds>(
+                                 std::chrono::system_clock::now().time_since_epoch())
+                                 .count();
+    const std::string stale = std::to_string(now - rooms::kPresenceStaleUs);
+    const Result r = run(c,
+        "SELECT COALESCE(SUM(sockets), 0) FROM presence "
+        "WHERE room_id = $1 AND instance <> $2 AND seen_us >= $3::bigint",
+        {&id, &instance_, &stale});
+    return static_cast<std::size_t>(integer(r, 0, 0));
   });
 }
 

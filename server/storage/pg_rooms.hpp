@@ -33,6 +33,9 @@ class PgRooms final : public rooms::SharedRooms {
   std::optional<proto::RoomState> control(
       const std::string& id,
       const std::function<proto::RoomState(const proto::RoomState&)>& apply) override;
+  std::vector<std::string> heartbeat(const std::vector<std::pair<std::string, std::size_t>>& local,
+                                     std::int64_t expiry_us) override;
+  std::size_t sockets_elsewhere(const std::string& id) override;
   void listen(Listener l) override;
 
  private:

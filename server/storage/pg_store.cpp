@@ -49,6 +49,19 @@ CREATE TABLE rooms (
 );
 CREATE INDEX rooms_score ON rooms(score_id);
 )sql",
+    // presence: which instance holds sockets of which room (a heartbeat row); a room's last
+    // moment with a socket anywhere, for its expiry
+    R"sql(
+ALTER TABLE rooms ADD COLUMN active_us BIGINT NOT NULL DEFAULT 0;
+UPDATE rooms SET active_us = created_us;
+CREATE TABLE presence (
+  instance TEXT NOT NULL,
+  room_id TEXT NOT NULL,
+  sockets INTEGER NOT NULL,
+  seen_us BIGINT NOT NULL,
+  PRIMARY KEY (instance, room_id)
+);
+)sql",
 };
 static_assert(std::size(kMigrations) == kPgSchemaVersion);
 

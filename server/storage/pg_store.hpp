@@ -31,7 +31,7 @@
 
 namespace server::storage {
 
-inline constexpr int kPgSchemaVersion = 2;  // 1: scores, revisions; 2: rooms
+inline constexpr int kPgSchemaVersion = 3;  // 1: scores, revisions; 2: rooms; 3: presence
 inline constexpr int kPgPingMs = 500;
 
 class PgStore final : public Store {

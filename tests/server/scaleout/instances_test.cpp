@@ -5,12 +5,21 @@
 // equal score times byte-identical rotations. Then PostgreSQL stopped under playing rooms.
 #include <gtest/gtest.h>
 
+#include <arpa/inet.h>
+#include <fcntl.h>
+#include <netinet/in.h>
+#include <signal.h>
+#include <sys/socket.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
 #include <nlohmann/json.hpp>
 
 #include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <cmath>
+#include <fstream>
 #include <memory>
 #include <thread>
 
@@ -310,6 +319,207 @@ TEST(PostgresqlOutage, RoomsPlayOnControlAndWritesAnswer503AndReadyzFollows) {
   EXPECT_EQ(on_b->at("state"), st->at("state"));
   EXPECT_EQ(http(b.port(), "POST", "/api/scores", sample_score(), "text/plain").status, 201u);
   EXPECT_EQ(http(b.port(), "GET", "/api/scores/" + sid).status, 200u) << "an acknowledged score was lost";
+}
+
+}  // namespace
+
+namespace {
+
+int clients_on(unsigned short port, const std::string& room) {
+  const auto g = http(port, "GET", "/api/rooms/" + room);
+  return g.status == 200 ? json::parse(g.body).at("clients").get<int>() : -1;
+}
+
+TEST(Presence, RoomFullHoldsAcrossInstancesAndARoomNobodyHoldsExpires) {
+  if (const std::string m = PgCluster::missing(); !m.empty()) GTEST_SKIP() << m;
+  const std::string uri = PgCluster::shared().create_database(fresh_db());
+  TempDir d[3];
+  std::vector<std::unique_ptr<ServerProcess>> s;
+  for (auto& x : d)
+    s.push_back(std::make_unique<ServerProcess>(
+        x.path(), std::vector<std::string>{"--store", uri, "--room-expiry", "2"}));
+  const std::string sid =
+      json::parse(http(s[0]->port(), "POST", "/api/scores", sample_score(), "text/plain").body)
+          .at("id");
+  auto make_room = [&] {
+    return json::parse(http(s[0]->port(), "POST", "/api/rooms", json{{"score_id", sid}}.dump(),
+                            "application/json")
+                           .body)
+        .at("id")
+        .get<std::string>();
+  };
+  const std::string full = make_room();
+
+  // 64 sockets (the cap of a room) over A and B: one more on C is refused with room_full
+  std::vector<std::unique_ptr<WsClient>> members;
+  for (int i = 0; i < 64; ++i) {
+    members.push_back(std::make_unique<WsClient>(s[i % 2]->port(), "/ws/rooms/" + full));
+    ASSERT_TRUE(members.back()->read_type("hello")) << i;
+  }
+  std::this_thread::sleep_for(std::chrono::milliseconds(2 * 1000 + 200));  // two heartbeats
+  WsClient extra(s[2]->port(), "/ws/rooms/" + full);
+  EXPECT_EQ(extra.wait_close(3000ms), 4101);
+  members.pop_back();  // one leaves B: after a heartbeat there is room on C again
+  std::this_thread::sleep_for(std::chrono::milliseconds(2 * 1000 + 200));
+  EXPECT_EQ(clients_on(s[0]->port(), full) + clients_on(s[1]->port(), full), 63);
+  WsClient again(s[2]->port(), "/ws/rooms/" + full);
+  EXPECT_TRUE(again.read_type("hello")) << "closed " << again.close_code() << " refused "
+                                        << again.refused_status();
+
+  // a room with a socket on some instance lives on; one nobody holds ends after the expiry
+  const std::string kept = make_room(), left = make_room();
+  WsClient holder(s[2]->port(), "/ws/rooms/" + kept);
+  ASSERT_TRUE(holder.read_type("hello"));
+  {
+    WsClient brief(s[1]->port(), "/ws/rooms/" + left);
+    ASSERT_TRUE(brief.read_type("hello"));
+  }
+  const auto until = std::chrono::steady_clock::now() + 6s;
+  while (http(s[0]->port(), "GET", "/api/rooms/" + left).status != 404 &&
+         std::chrono::steady_clock::now() < until)
+    std::this_thread::sleep_for(100ms);
+  EXPECT_EQ(http(s[0]->port(), "GET", "/api/rooms/" + left).status, 404u);
+  EXPECT_EQ(http(s[1]->port(), "GET", "/api/rooms/" + kept).status, 200u);
+  EXPECT_EQ(clients_on(s[2]->port(), kept), 1);
+  EXPECT_TRUE(next_frame(holder)) << "the kept room streams on";
+}
+
+// HAProxy on loopback in front of three instances (a generated configuration: round robin,
+// health on /readyz, WebSocket timeouts); stopped by the destructor.
+class Haproxy {
+ public:
+  Haproxy(const std::vector<unsigned short>& backends, const std::string& dir) {
+    port_ = free_port();
+    const std::string cfg = dir + "/haproxy.cfg";
+    std::ofstream f(cfg);
+    f << "global\n  maxconn 2000\n"
+         "defaults\n  mode http\n  timeout connect 500ms\n  timeout client 30s\n"
+         "  timeout server 30s\n  timeout tunnel 1h\n  option redispatch\n  retries 3\n"
+         "frontend fe\n  bind 127.0.0.1:" << port_ << "\n  default_backend be\n"
+         "backend be\n  balance roundrobin\n  option httpchk GET /readyz\n"
+         "  default-server inter 200ms fall 1 rise 2\n";
+    int i = 0;
+    for (auto p : backends) f << "  server s" << i++ << " 127.0.0.1:" << p << " check\n";
+    f.close();
+    pid_ = fork();
+    if (pid_ == 0) {
+      const int null = ::open("/dev/null", O_RDWR);
+      dup2(null, 0);
+      dup2(null, 1);
+      dup2(null, 2);
+      execl("/usr/sbin/haproxy", "haproxy", "-db", "-f", cfg.c_str(), nullptr);
+      _exit(127);
+    }
+    const auto until = std::chrono::steady_clock::now() + 5s;
+    while (std::chrono::steady_clock::now() < until) {
+      try {
+        if (http(port_, "GET", "/readyz", {}, {}, {}, 1000ms).status == 200) return;
+      } catch (const std::exception&) {
+      }
+      std::this_thread::sleep_for(50ms);
+    }
+    throw std::runtime_error("haproxy did not start");
+  }
+  ~Haproxy() {
+    kill(pid_, SIGTERM);
+    waitpid(pid_, nullptr, 0);
+  }
+  unsigned short port() const { return port_; }
+
+ private:
+  static unsigned short free_port() {
+    const int fd = socket(AF_INET, SOCK_STREAM, 0);
+    sockaddr_in a{};
+    a.sin_family = AF_INET;
+    a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+    bind(fd, reinterpret_cast<sockaddr*>(&a), sizeof a);
+    socklen_t len = sizeof a;
+    getsockname(fd, reinterpret_cast<sockaddr*>(&a), &len);
+    close(fd);
+    return ntohs(a.sin_port);
+  }
+  pid_t pid_ = -1;
+  unsigned short port_ = 0;
+};
+
+TEST(Failover, AViewerOfAKilledInstanceStreamsAgainThroughHaproxyAtTheRightScoreTime) {
+  if (const std::string m = PgCluster::missing(); !m.empty()) GTEST_SKIP() << m;
+  if (access("/usr/sbin/haproxy", X_OK) != 0) GTEST_SKIP() << "haproxy is not installed";
+  const std::string uri = PgCluster::shared().create_database(fresh_db());
+  TempDir d[3], cfg;
+  std::vector<std::unique_ptr<ServerProcess>> s;
+  std::vector<unsigned short> ports;
+  for (auto& x : d) {
+    s.push_back(std::make_unique<ServerProcess>(x.path(), std::vector<std::string>{"--store", uri}));
+    ports.push_back(s.back()->port());
+  }
+  Haproxy lb(ports, cfg.path());
+  const std::string sid =
+      json::parse(http(lb.port(), "POST", "/api/scores", sample_score(), "text/plain").body)
+          .at("id");
+  const std::string room = json::parse(http(lb.port(), "POST", "/api/rooms",
+                                            json{{"score_id", sid}}.dump(), "application/json")
+                                           .body)
+                               .at("id");
+  std::uint64_t acknowledged_seq = 0;
+  {
+    WsClient conductor(lb.port(), "/ws/rooms/" + room + "?role=conductor");
+    ASSERT_TRUE(conductor.read_type("hello"));
+    conductor.send_text(R"({"type":"tempo","factor":0.25,"id":1})");
+    conductor.send_text(R"({"type":"play","id":2})");
+    for (int i = 0; i < 2; ++i) {
+      const auto st = conductor.read_type("state");
+      ASSERT_TRUE(st);
+      acknowledged_seq = json::parse(*st).at("state").at("seq");
+    }
+  }
+  auto viewer = std::make_unique<WsClient>(lb.port(), "/ws/rooms/" + room);
+  ASSERT_TRUE(viewer->read_type("hello"));
+  auto last = next_frame(*viewer);
+  ASSERT_TRUE(last);
+  std::size_t holder = 3;
+  for (std::size_t i = 0; i < 3; ++i)
+    if (clients_on(ports[i], room) == 1) holder = i;
+  ASSERT_LT(holder, 3u);
+  // the viewer's instance dies
+  std::optional<proto::FrameView> before;
+  for (const auto until = std::chrono::steady_clock::now() + 300ms;
+       std::chrono::steady_clock::now() < until;)
+    if (auto m = next_frame(*viewer)) last = m;
+  before = decode(*last);
+  const auto killed = std::chrono::steady_clock::now();
+  s[holder]->stop(SIGKILL);
+  viewer->wait_close(2000ms);
+  // it reconnects through the balancer (as the viewer page does) to another instance
+  std::optional<WsClient::Message> first;
+  while (!first && std::chrono::steady_clock::now() - killed < 5s) {
+    viewer = std::make_unique<WsClient>(lb.port(), "/ws/rooms/" + room);
+    if (!viewer->open() || !viewer->read_type("hello", 1000ms)) continue;
+    first = next_frame(*viewer, nullptr, 1000ms);
+  }
+  ASSERT_TRUE(first);
+  const double back_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - killed).count();
+  EXPECT_LT(back_s, 2.0) << "the viewer was not streaming again within 2 s";
+  const auto after = decode(*first);
+  // the same room clock: score time moved by tempo x the wall time between the two frames
+  const double expected = before->header().score_time +
+                          0.25 * static_cast<double>(after.header().send_time_us -
+                                                     before->header().send_time_us) / 1e6;
+  EXPECT_NEAR(after.header().score_time, expected, 0.25 / 60.0 + 0.001);
+  std::printf("[ figure ] viewer streaming again %.0f ms after kill -9 of its instance; "
+              "score time off by %.1f us\n",
+              back_s * 1e3, std::abs(after.header().score_time - expected) * 1e6);
+
+  // every instance killed: nothing acknowledged is lost
+  for (auto& x : s) x->stop(SIGKILL);
+  TempDir fresh;
+  ServerProcess revived(fresh.path(), {"--store", uri});
+  EXPECT_EQ(http(revived.port(), "GET", "/api/scores/" + sid).status, 200u);
+  WsClient back(revived.port(), "/ws/rooms/" + room);
+  const auto hello = back.read_type("hello");
+  ASSERT_TRUE(hello);
+  EXPECT_EQ(json::parse(*hello).at("state").at("seq"), acknowledged_seq);
+  EXPECT_EQ(json::parse(*hello).at("state").at("tempo"), 0.25);
 }
 
 }  // namespace
