@@ -17,7 +17,7 @@ TSAN_BUILD  ?= build-tsan
 FUZZ_SECONDS ?= 600
 CMAKE_GEN   := -G Ninja
 
-.PHONY: all setup build asan tsan poses rehearsal test test-plain test-asan test-tsan test-blender fuzz fuzz-smoke bench load run clean
+.PHONY: all setup build asan tsan poses rehearsal test test-plain test-asan test-tsan test-blender fuzz fuzz-smoke bench bench-scaleout load run clean
 
 all: build
 
@@ -100,6 +100,10 @@ test: test-plain test-asan test-tsan fuzz-smoke
 
 bench: build
 	scripts/bench.sh $(BUILD)
+
+# control propagation conductor -> viewer: one SQLite instance, and three on one PostgreSQL
+bench-scaleout: build
+	$(BUILD)/tests/server/scaleout_propagation 200
 
 # The service's capacity against the Node peer under arabesque-load (README, "Benchmarks").
 load: build

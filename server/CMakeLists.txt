@@ -52,7 +52,7 @@ configure_file(${CMAKE_CURRENT_BINARY_DIR}/proto_js.cpp.in
 add_library(server_service STATIC
   config.cpp io_pool.cpp metrics.cpp process_metrics.cpp service.cpp server.cpp
   storage/sqlite_store.cpp storage/pg_common.cpp storage/pg_store.cpp storage/pg_rooms.cpp
-  scale_out.cpp rooms/state_codec.cpp scores/compiled.cpp scores/notation.cpp rooms/room.cpp rooms/registry.cpp
+  scale_out.cpp migrate.cpp rooms/state_codec.cpp scores/compiled.cpp scores/notation.cpp rooms/room.cpp rooms/registry.cpp
   http/api.cpp http/listener.cpp http/session.cpp http/sha256.cpp ws/session.cpp
   ${CMAKE_CURRENT_BINARY_DIR}/openapi_json.cpp ${CMAKE_CURRENT_BINARY_DIR}/proto_js.cpp)
 target_include_directories(server_service PUBLIC ${PROJECT_SOURCE_DIR})

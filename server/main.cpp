@@ -14,6 +14,7 @@ constexpr const char* kUsage =
     "  export FILE ...      write the animated dancers as glTF binary or BVH\n"
     "  avatar -o OUT        write the default avatar as glTF binary\n"
     "  serve [...]          run the rehearsal service\n"
+    "  migrate --data DIR --store URI  copy a SQLite store's scores into PostgreSQL\n"
     "\n"
     "`arabesque COMMAND --help` describes each command.\n";
 }
@@ -34,6 +35,7 @@ int main(int argc, char** argv) {
   if (!std::strcmp(cmd, "export")) return server::cli::export_motion(argc, argv);
   if (!std::strcmp(cmd, "avatar")) return server::cli::avatar(argc, argv);
   if (!std::strcmp(cmd, "serve")) return server::serve(argc, argv, 2);
+  if (!std::strcmp(cmd, "migrate")) return server::migrate(argc, argv, 2);
   std::cerr << "arabesque: unknown command \"" << cmd << "\"\n" << kUsage;
   return 2;
 }

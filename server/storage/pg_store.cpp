@@ -223,6 +223,29 @@ bool PgStore::remove(const std::string& id) {
   });
 }
 
+bool PgStore::import_score(const std::vector<Revision>& revisions) {
+  if (revisions.empty()) return false;
+  return db_.guarded([&](PGconn* c) {
+    Transaction t(c);
+    const std::string& id = revisions.front().id;
+    const Result q = run(c, "SELECT 1 FROM scores WHERE id = $1", {&id});
+    if (PQntuples(q.get()) > 0) return false;
+    const std::string created = std::to_string(revisions.front().created_us);
+    const std::string latest = std::to_string(revisions.back().revision);
+    run(c, "INSERT INTO scores(id, created_us, latest) VALUES($1, $2::bigint, $3::integer)",
+        {&id, &created, &latest});
+    for (const auto& r : revisions) {
+      const std::string rev = std::to_string(r.revision), at = std::to_string(r.created_us);
+      run(c,
+          "INSERT INTO revisions(score_id, revision, created_us, title, summary, text) "
+          "VALUES($1, $2::integer, $3::bigint, $4, $5, $6)",
+          {&id, &rev, &at, &r.title, &r.summary, &r.text});
+    }
+    t.commit();
+    return true;
+  });
+}
+
 bool PgStore::healthy() { return db_.healthy; }
 
 }  // namespace server::storage

@@ -52,6 +52,10 @@ class PgStore final : public Store {
   const std::string& where() const override { return where_; }
   std::vector<std::pair<std::string, std::uint64_t>> local_files() const override { return {}; }
 
+  // Imports one score with all of its revisions (1..n, in order, their created_us kept) in one
+  // transaction (`arabesque migrate`); false, changing nothing, when the id exists already.
+  bool import_score(const std::vector<Revision>& revisions);
+
   // `uri` with the password (if any) replaced by "***", for messages and logs.
   static std::string redact(const std::string& uri);
 

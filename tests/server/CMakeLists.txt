@@ -52,6 +52,9 @@ arabesque_test(server_ws_test ws/session_test.cpp LIBS server_test_support serve
 arabesque_test(server_scaleout_test scaleout/instances_test.cpp
                LIBS server_test_support server_service LABELS "server;postgresql"
                PROPERTIES ${PG_TEST_PROPERTIES})
+# make bench-scaleout: control propagation across instances (not a test: figures only)
+add_executable(scaleout_propagation scaleout/propagation_bench.cpp)
+target_link_libraries(scaleout_propagation PRIVATE server_test_support)
 foreach(suite server_api_test server_tools_api_test server_ws_test)
   pg_service_suite(${suite})
 endforeach()

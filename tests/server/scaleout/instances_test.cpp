@@ -20,6 +20,7 @@
 #include <chrono>
 #include <cmath>
 #include <fstream>
+#include <iterator>
 #include <memory>
 #include <thread>
 
@@ -520,6 +521,45 @@ TEST(Failover, AViewerOfAKilledInstanceStreamsAgainThroughHaproxyAtTheRightScore
   ASSERT_TRUE(hello);
   EXPECT_EQ(json::parse(*hello).at("state").at("seq"), acknowledged_seq);
   EXPECT_EQ(json::parse(*hello).at("state").at("tempo"), 0.25);
+}
+
+}  // namespace
+
+namespace {
+
+TEST(Migrate, ASqliteStoreMovesIntoPostgresqlWithEveryRevisionOnceOnly) {
+  if (const std::string m = PgCluster::missing(); !m.empty()) GTEST_SKIP() << m;
+  const std::string uri = PgCluster::shared().create_database(fresh_db());
+  TempDir sqlite;
+  std::string id;
+  json before;
+  {
+    ServerProcess s(sqlite.path());
+    id = json::parse(http(s.port(), "POST", "/api/scores", sample_score(), "text/plain").body)
+             .at("id");
+    ASSERT_EQ(http(s.port(), "PUT", "/api/scores/" + id, sample_score() + "# two\n", "text/plain")
+                  .status,
+              200u);
+    before = json::parse(http(s.port(), "GET", "/api/scores/" + id + "?revision=1").body);
+    s.stop(SIGTERM);
+  }
+  const std::string cmd = std::string(ARABESQUE_BIN) + " migrate --data " + sqlite.path() +
+                          " --store '" + uri + "' 2>" + sqlite.path() + "/migrate.log";
+  ASSERT_EQ(std::system(cmd.c_str()), 0);
+  ASSERT_EQ(std::system(cmd.c_str()), 0) << "a second run leaves what is there";
+  std::ifstream log(sqlite.path() + "/migrate.log");
+  const std::string said((std::istreambuf_iterator<char>(log)), {});
+  EXPECT_NE(said.find("already there"), std::string::npos) << said;
+
+  TempDir other;
+  ServerProcess pg(other.path(), {"--store", uri});
+  const auto list = json::parse(http(pg.port(), "GET", "/api/scores").body).at("scores");
+  ASSERT_EQ(list.size(), 1u);
+  EXPECT_EQ(list[0].at("revision"), 2);
+  EXPECT_EQ(json::parse(http(pg.port(), "GET", "/api/scores/" + id + "?revision=1").body), before);
+  EXPECT_EQ(json::parse(http(pg.port(), "GET", "/api/scores/" + id).body).at("text"),
+            sample_score() + "# two\n");
+  EXPECT_NE(std::system((std::string(ARABESQUE_BIN) + " migrate --data x 2>/dev/null").c_str()), 0);
 }
 
 }  // namespace
