@@ -38,6 +38,7 @@ endfunction()
 
 arabesque_test(server_router_test http/router_test.cpp LIBS server_routing nlohmann_json::nlohmann_json LABELS server)
 arabesque_test(server_clock_test rooms/clock_test.cpp LIBS server_room_clock LABELS server)
+arabesque_test(server_state_codec_test rooms/state_codec_test.cpp LIBS server_service LABELS server)
 arabesque_test(server_config_test config_test.cpp LIBS server_service LABELS server)
 arabesque_test(server_io_pool_test io_pool_test.cpp LIBS server_service LABELS server)
 arabesque_test(server_compiled_test scores/compiled_test.cpp LIBS server_service LABELS server)

@@ -26,6 +26,26 @@ TEST(Clock, StartsPausedAtZeroWithEveryDancer) {
   EXPECT_EQ(c.state().seq, 0u);
 }
 
+// The shared mode: a clock built from a row's state and a state applied elsewhere adopted.
+TEST(Clock, AdoptsOnlyNewerStatesAndSaysWhenTheyJump) {
+  Clock here(timeline(), kT0);
+  Clock there(timeline(), here.state());  // as read back from the row
+  there.apply(proto::ControlBody{proto::Play{}}, kT0 + s(1));
+  bool jumped = true;
+  ASSERT_TRUE(here.adopt(there.state(), kT0 + s(1), jumped));
+  EXPECT_FALSE(jumped) << "play from where it was is no jump";
+  EXPECT_EQ(here.state().seq, 1u);
+  EXPECT_DOUBLE_EQ(here.time_at(kT0 + s(3)), there.time_at(kT0 + s(3)));
+  EXPECT_DOUBLE_EQ(here.time_at(kT0 + s(3)), 2.0);
+  EXPECT_FALSE(here.adopt(there.state(), kT0 + s(2), jumped)) << "the same seq again";
+  const proto::RoomState old = here.state();
+  there.apply(proto::ControlBody{proto::Seek{4.0, 0, 1.0}}, kT0 + s(2));
+  ASSERT_TRUE(here.adopt(there.state(), kT0 + s(2), jumped));
+  EXPECT_TRUE(jumped);
+  EXPECT_FALSE(here.adopt(old, kT0 + s(2), jumped)) << "an older state is ignored";
+  EXPECT_DOUBLE_EQ(here.time_at(kT0 + s(2)), 4.0);
+}
+
 TEST(Clock, PlayAdvancesAtTheTempoAndPauseHolds) {
   Clock c(timeline(), kT0);
   c.apply(proto::Play{}, kT0);
