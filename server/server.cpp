@@ -25,6 +25,10 @@
 #include "server/rooms/registry.hpp"
 #include "server/rooms/room.hpp"
 #include "server/service.hpp"
+#include "server/scale_out.hpp"
+#include "server/storage/pg_rooms.hpp"
+#include "server/storage/pg_store.hpp"
+#include "server/storage/sqlite_store.hpp"
 
 namespace server {
 
@@ -79,10 +83,16 @@ int serve(int argc, char** argv, int first) {
 
   std::unique_ptr<storage::Store> store;
   try {
-    store = storage::Store::open(config.data_dir, storage::StoreOptions{config.max_db_bytes});
+    if (config.store.empty())
+      store = storage::SqliteStore::open(config.data_dir,
+                                         storage::StoreOptions{config.max_db_bytes});
+    else
+      store = storage::PgStore::open(config.store);
   } catch (const storage::StoreError& e) {
-    std::cerr << "arabesque serve: cannot open the database in " << config.data_dir << ": "
-              << e.what() << "\n";
+    std::cerr << "arabesque serve: cannot open the database "
+              << (config.store.empty() ? "in " + config.data_dir
+                                       : storage::PgStore::redact(config.store))
+              << ": " << e.what() << "\n";
     return 1;
   }
 
@@ -99,6 +109,12 @@ int serve(int argc, char** argv, int first) {
   // signals first, so that a signal during start-up is not lost
   net::signal_set signals(ioc, SIGINT, SIGTERM);
   Service service(config, std::move(store), pool);
+  if (!config.store.empty()) {
+    // the shared mode: rooms live in their rows, every instance hears their changes
+    service.scale_out =
+        std::make_unique<ScaleOut>(service, std::make_unique<storage::PgRooms>(config.store));
+    service.scale_out->listen();
+  }
   load_bundled(service);
   // Lifetimes: a pending handler on a shard or on the worker pool may hold the last reference
   // to a connection, whose destructor uses `connections` and `service`; so both are declared
@@ -126,7 +142,7 @@ int serve(int argc, char** argv, int first) {
   const std::string shown =
       ep.address().is_v6() ? "[" + ep.address().to_string() + "]" : ep.address().to_string();
   std::cerr << "arabesque serve: listening on http://" << shown << ":" << ep.port() << " (data "
-            << config.data_dir << ", " << scores_stored
+            << (config.store.empty() ? config.data_dir : service.store->where()) << ", " << scores_stored
             << (scores_stored == 1 ? " score" : " scores")
             << (config.token.empty() ? ", no access token" : ", access token")
             << ", " << pool.size() << (pool.size() == 1 ? " I/O thread on " : " I/O threads on ")

@@ -75,7 +75,7 @@ struct RouteSpec {
   std::string_view path;    // OpenAPI template, "{id}" for an id segment (kIdPattern)
   Route route;
   bool score_body = false;     // the body is a score (kMaxScoreBody), else kMaxOtherBody
-  std::string_view query;      // the query keys it takes, comma-separated; others: bad_request
+  std::string_view query = {};  // the query keys it takes, comma-separated; others: bad_request
   bool answered_inline = false;  // cheap and non-blocking: answered on the I/O thread
   bool music_body = false;       // the body is a recording (kMaxMusicBody)
 };

@@ -8,7 +8,7 @@
 #include <chrono>
 #include <string>
 
-#include "server/storage/store.hpp"
+#include "server/storage/sqlite_store.hpp"
 
 namespace server::storage {
 
@@ -76,7 +76,7 @@ std::int64_t now_us() {
 
 }  // namespace
 
-bool Store::put_music(const std::string& id, const std::string& content_type,
+bool SqliteStore::put_music(const std::string& id, const std::string& content_type,
                       std::string_view bytes, const std::string& sha256_hex) {
   bool stored = false;
   locked([&] {
@@ -105,7 +105,7 @@ bool Store::put_music(const std::string& id, const std::string& content_type,
   return stored;
 }
 
-std::optional<MusicMeta> Store::music_meta(const std::string& id) {
+std::optional<MusicMeta> SqliteStore::music_meta(const std::string& id) {
   std::optional<MusicMeta> out;
   locked([&] {
     Statement q(db_, "SELECT content_type, size, sha256, created_us FROM music WHERE score_id = ?1");
@@ -122,7 +122,7 @@ std::optional<MusicMeta> Store::music_meta(const std::string& id) {
   return out;
 }
 
-std::optional<std::string> Store::read_music(const std::string& id, std::uint64_t offset,
+std::optional<std::string> SqliteStore::read_music(const std::string& id, std::uint64_t offset,
                                              std::uint64_t length) {
   std::optional<std::string> out;
   locked([&] {
@@ -155,7 +155,7 @@ std::optional<std::string> Store::read_music(const std::string& id, std::uint64_
   return out;
 }
 
-bool Store::remove_music(const std::string& id) {
+bool SqliteStore::remove_music(const std::string& id) {
   bool removed = false;
   locked([&] {
     Immediate t(db_);

@@ -1,36 +1,27 @@
-// Durable storage of scores and their revisions: one SQLite database (WAL journal,
-// synchronous=FULL), so that a call that returned has been committed to disk and survives a
-// crash or `kill -9` of the process.
+// Durable storage of scores and their revisions, behind one interface with two implementations:
+// SqliteStore (sqlite_store.hpp, the embedded default: one database file in the data folder) and
+// PgStore (pg_store.hpp, a PostgreSQL database shared by many instances of the service).
 //
-// Contract:
-//  - Every write is one transaction: it is either wholly stored or not at all.
-//  - Failures throw StoreError: `full` (the disk or the quota is full: HTTP 507) or
-//    `unavailable` (any other database failure: HTTP 503). Nothing is half-stored then.
+// Contract (both implementations):
+//  - Every write is one transaction, acknowledged (the call returns) only after its commit: it
+//    is either wholly stored or not at all, and a returned write survives a crash or `kill -9`
+//    of the process.
+//  - Failures throw StoreError: `full` (the disk or the quota is full: HTTP 507),
+//    `unavailable` (the database does not answer or failed otherwise: HTTP 503) or `corrupt`
+//    (the database cannot be trusted: HTTP 503). Nothing is half-stored then.
 //  - Thread-safe: calls are serialized by an internal mutex (one connection).
-//  - open() refuses a database it cannot trust, with a message naming the file: one that fails
-//    `PRAGMA quick_check`, an existing 0-byte file, or a write-ahead log whose header is
-//    damaged (SQLite would silently drop the commits in it). A corruption found later makes
-//    every call fail with `corrupt` (HTTP 503) and healthy() false until the restart.
-//  - The quota (StoreOptions::max_bytes) covers the database file, its WAL and its
-//    shared-memory file: the database may hold kQuotaDatabaseShare of it, and the WAL is
-//    checkpointed and truncated after every write.
 //  - Revisions are numbered 1, 2, ... per score; old revisions stay readable until the score is
 //    deleted, which removes all of them.
+//  - healthy() never waits for a call in progress (a busy store is a healthy one).
 #pragma once
 
-#include <atomic>
 #include <cstdint>
-#include <filesystem>
-#include <functional>
-#include <memory>
-#include <mutex>
 #include <optional>
 #include <stdexcept>
 #include <string>
 #include <string_view>
+#include <utility>
 #include <vector>
-
-struct sqlite3;
 
 namespace server::storage {
 
@@ -54,12 +45,6 @@ struct Revision {
   std::string text;     // the BMN source; empty in list()
 };
 
-struct StoreOptions {
-  std::uint64_t max_bytes = 0;  // quota of the database, its WAL and -shm files; 0: none
-};
-
-inline constexpr double kQuotaDatabaseShare = 0.45;
-
 // A score's stored recording (see the music block of Store).
 struct MusicMeta {
   std::string content_type;     // canonical media type ("audio/mpeg", ...)
@@ -70,59 +55,49 @@ struct MusicMeta {
 
 class Store {
  public:
-  // Opens (creating if needed) `dir`/arabesque.db. Throws StoreError.
-  static std::unique_ptr<Store> open(const std::filesystem::path& dir, StoreOptions o = {});
-  ~Store();
+  virtual ~Store() = default;
+  Store() = default;
   Store(const Store&) = delete;
   Store& operator=(const Store&) = delete;
 
   // Inserts a new score `id` with revision 1. Throws StoreError (also if `id` exists).
-  Revision create(const std::string& id, const std::string& title, const std::string& summary,
-                  const std::string& text);
+  virtual Revision create(const std::string& id, const std::string& title,
+                          const std::string& summary, const std::string& text) = 0;
   // Appends a revision; nullopt when the score does not exist.
-  std::optional<Revision> add_revision(const std::string& id, const std::string& title,
-                                       const std::string& summary, const std::string& text);
+  virtual std::optional<Revision> add_revision(const std::string& id, const std::string& title,
+                                               const std::string& summary,
+                                               const std::string& text) = 0;
   // The latest revision, or revision `revision`; nullopt when absent.
-  std::optional<Revision> get(const std::string& id, std::optional<int> revision = {});
+  virtual std::optional<Revision> get(const std::string& id, std::optional<int> revision = {}) = 0;
   // The latest revision of every score (without text), oldest score first.
-  std::vector<Revision> list();
+  virtual std::vector<Revision> list() = 0;
   // Removes the score and all its revisions; false when it did not exist.
-  bool remove(const std::string& id);
+  virtual bool remove(const std::string& id) = 0;
 
-  // ---- music: one recording per score (implemented in server/storage/music_sqlite.cpp) ----
+  // ---- music: one recording per score (SQLite: music_sqlite.cpp; PostgreSQL: pg_store.cpp) ----
   // Stored with the scores' guarantees (one transaction, returned after the commit); the
   // recording goes with its score's deletion and counts against the quota. Throws StoreError.
   // Stores (or replaces) the recording of score `id`; false when there is no such score.
-  bool put_music(const std::string& id, const std::string& content_type, std::string_view bytes,
-                 const std::string& sha256_hex);
+  virtual bool put_music(const std::string& id, const std::string& content_type,
+                         std::string_view bytes, const std::string& sha256_hex) = 0;
   // The recording's description; nullopt when the score has none (or does not exist).
-  std::optional<MusicMeta> music_meta(const std::string& id);
+  virtual std::optional<MusicMeta> music_meta(const std::string& id) = 0;
   // Bytes [offset, offset + length) of the recording, clipped to its end, read incrementally
   // (a range never loads the whole recording); nullopt when the score has no recording.
-  std::optional<std::string> read_music(const std::string& id, std::uint64_t offset,
-                                        std::uint64_t length);
+  virtual std::optional<std::string> read_music(const std::string& id, std::uint64_t offset,
+                                                std::uint64_t length) = 0;
   // Removes the recording; false when there was none.
-  bool remove_music(const std::string& id);
+  virtual bool remove_music(const std::string& id) = 0;
   // ---- end of music ----
 
-  // True when the database answers a trivial query and no corruption was seen. Never waits for
-  // a write in progress (a busy store is a healthy one).
-  bool healthy();
-  // The database file's path.
-  const std::string& path() const { return path_; }
-
- private:
-  Store(sqlite3* db, std::string path, bool quota);
-  template <class F>
-  auto guarded(F&& f);  // runs f under the mutex; records a corruption
-  void after_write();   // the WAL checkpoint of a store with a quota
-  // guarded() for the store's other translation units (music_sqlite.cpp)
-  void locked(const std::function<void()>& f);
-  sqlite3* db_;
-  const std::string path_;
-  const bool quota_;
-  std::mutex mu_;
-  std::atomic<bool> corrupt_{false};
+  // True when the database answers a trivial query and no corruption was seen.
+  virtual bool healthy() = 0;
+  // Where the data lives, for messages: the database file, or the PostgreSQL URI without its
+  // password.
+  virtual const std::string& where() const = 0;
+  // The store's files on this machine and their sizes in bytes (stat only, never waits for the
+  // lock): the SQLite database, WAL and shared memory; none for PostgreSQL.
+  virtual std::vector<std::pair<std::string, std::uint64_t>> local_files() const = 0;
 };
 
 }  // namespace server::storage

@@ -6,25 +6,64 @@ find_package(Threads REQUIRED)
 add_library(server_test_support STATIC support/harness.cpp)
 target_include_directories(server_test_support PUBLIC ${PROJECT_SOURCE_DIR})
 target_compile_definitions(server_test_support PUBLIC ARABESQUE_BIN="$<TARGET_FILE:arabesque>")
-target_link_libraries(server_test_support PUBLIC Boost::headers Threads::Threads
-                                                 nlohmann_json::nlohmann_json)
 add_dependencies(server_test_support arabesque)
+
+# The throwaway PostgreSQL cluster (support/pg_cluster.hpp) and ctest's fixture that starts one
+# for the run in ${PG_TEST_DIR}: the tests with FIXTURES_REQUIRED pg share it (a database each),
+# the ones that stop PostgreSQL start their own.
+find_package(PostgreSQL REQUIRED)
+add_library(server_test_pg STATIC support/pg_cluster.cpp)
+target_include_directories(server_test_pg PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(server_test_pg PUBLIC PostgreSQL::PostgreSQL)
+add_executable(pg_fixture support/pg_fixture.cpp)
+target_link_libraries(pg_fixture PRIVATE server_test_pg)
+set(PG_TEST_DIR ${CMAKE_BINARY_DIR}/pg-test-cluster)
+add_test(NAME server_pg_start COMMAND pg_fixture start ${PG_TEST_DIR})
+add_test(NAME server_pg_stop COMMAND pg_fixture stop ${PG_TEST_DIR})
+set_tests_properties(server_pg_start PROPERTIES FIXTURES_SETUP pg LABELS server)
+set_tests_properties(server_pg_stop PROPERTIES FIXTURES_CLEANUP pg LABELS server)
+set(PG_TEST_PROPERTIES FIXTURES_REQUIRED pg ENVIRONMENT ARABESQUE_TEST_PG=${PG_TEST_DIR})
+target_link_libraries(server_test_support PUBLIC Boost::headers Threads::Threads
+                                                 nlohmann_json::nlohmann_json server_test_pg)
+
+# pg_service_suite(TARGET): the black-box suite TARGET once more, its servers on the PostgreSQL
+# store (tests named pg.*; the harness's pg_store_mode()).
+function(pg_service_suite target)
+  gtest_discover_tests(${target} WORKING_DIRECTORY ${PROJECT_SOURCE_DIR} TEST_PREFIX pg.
+    PROPERTIES LABELS "server;postgresql" FIXTURES_REQUIRED pg
+               ENVIRONMENT "ARABESQUE_TEST_PG=${PG_TEST_DIR};ARABESQUE_TEST_STORE=postgresql"
+               SKIP_REGULAR_EXPRESSION "SKIPPED: PostgreSQL"
+    DISCOVERY_TIMEOUT 60)
+endfunction()
 
 arabesque_test(server_router_test http/router_test.cpp LIBS server_routing nlohmann_json::nlohmann_json LABELS server)
 arabesque_test(server_clock_test rooms/clock_test.cpp LIBS server_room_clock LABELS server)
+arabesque_test(server_state_codec_test rooms/state_codec_test.cpp LIBS server_service LABELS server)
 arabesque_test(server_config_test config_test.cpp LIBS server_service LABELS server)
 arabesque_test(server_io_pool_test io_pool_test.cpp LIBS server_service LABELS server)
 arabesque_test(server_compiled_test scores/compiled_test.cpp LIBS server_service LABELS server)
 arabesque_test(server_notation_test scores/notation_test.cpp LIBS server_service nlohmann_json::nlohmann_json LABELS server)
-arabesque_test(server_store_test storage/store_test.cpp LIBS server_service LABELS server)
-arabesque_test(server_music_store_test storage/music_store_test.cpp LIBS server_service LABELS server)
+arabesque_test(server_store_test storage/store_test.cpp LIBS server_service server_test_pg LABELS server
+               PROPERTIES ${PG_TEST_PROPERTIES})
+arabesque_test(server_music_store_test storage/music_store_test.cpp LIBS server_service server_test_pg LABELS server
+               PROPERTIES ${PG_TEST_PROPERTIES})
 arabesque_test(server_api_test http/api_test.cpp LIBS server_test_support server_service LABELS server)
 target_compile_definitions(server_api_test PRIVATE ARABESQUE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 arabesque_test(server_audio_type_test http/audio_type_test.cpp LIBS server_service LABELS server)
 arabesque_test(server_music_test http/music_test.cpp LIBS server_test_support server_service LABELS server)
+pg_service_suite(server_music_test)
 arabesque_test(server_hardening_test http/hardening_test.cpp LIBS server_test_support server_service LABELS "server;long")
 arabesque_test(server_tools_api_test http/tools_api_test.cpp LIBS server_test_support server_service LABELS server)
 arabesque_test(server_ws_test ws/session_test.cpp LIBS server_test_support server_service LABELS server)
+arabesque_test(server_scaleout_test scaleout/instances_test.cpp
+               LIBS server_test_support server_service LABELS "server;postgresql"
+               PROPERTIES ${PG_TEST_PROPERTIES})
+# make bench-scaleout: control propagation across instances (not a test: figures only)
+add_executable(scaleout_propagation scaleout/propagation_bench.cpp)
+target_link_libraries(scaleout_propagation PRIVATE server_test_support)
+foreach(suite server_api_test server_tools_api_test server_ws_test)
+  pg_service_suite(${suite})
+endforeach()
 
 # The Node client (npm `ws`) and the OpenAPI check (@apidevtools/swagger-parser); needs
 # `npm ci` in tests/server (scripts/setup.sh does it).
@@ -38,4 +77,14 @@ if(NODE_EXECUTABLE)
       ENVIRONMENT "ARABESQUE_BIN=$<TARGET_FILE:arabesque>"
       LABELS "server;node" TIMEOUT 120)
   endforeach()
+  # the rooms suite once more on the PostgreSQL store (skipped without the binaries)
+  add_test(NAME server_js_rooms_pg
+           COMMAND ${NODE_EXECUTABLE} --test ${CMAKE_CURRENT_SOURCE_DIR}/js/rooms.test.mjs
+           WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+  set_tests_properties(server_js_rooms_pg PROPERTIES
+    ENVIRONMENT "ARABESQUE_BIN=$<TARGET_FILE:arabesque>;ARABESQUE_TEST_STORE=postgresql;ARABESQUE_TEST_PG=${PG_TEST_DIR}"
+    FIXTURES_REQUIRED pg LABELS "server;node;postgresql" TIMEOUT 120)
+  if(NOT EXISTS /usr/lib/postgresql/15/bin/psql)
+    set_tests_properties(server_js_rooms_pg PROPERTIES DISABLED TRUE)
+  endif()
 endif()

@@ -34,8 +34,9 @@ void expect_problem(const HttpResult& r, unsigned status, const std::string& det
   const auto j = json::parse(r.body, nullptr, false);
   ASSERT_TRUE(j.is_object()) << r.body;
   EXPECT_EQ(j.value("status", 0u), status);
-  if (!detail_part.empty())
+  if (!detail_part.empty()) {
     EXPECT_NE(j.value("detail", "").find(detail_part), std::string::npos) << r.body;
+  }
 }
 
 class Music : public ::testing::Test {

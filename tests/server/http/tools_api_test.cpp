@@ -256,6 +256,10 @@ TEST_F(ToolsApi, MetricsByRouteAndStatusProcessBuildAndStore) {
   start();
   for (int i = 0; i < 3; ++i) http(server->port(), "GET", "/api/scores/" + score_id);
   http(server->port(), "GET", "/api/scores/absent");
+  // enough work for the kernel's CPU clock (10 ms ticks) to count some
+  const auto busy_until = std::chrono::steady_clock::now() + std::chrono::seconds(3);
+  while (server->cpu_seconds() < 0.02 && std::chrono::steady_clock::now() < busy_until)
+    http(server->port(), "GET", "/api/openapi.json");
   // the server's CPU time before the scrape: the scraped value lies between it and after
   const double cpu_before = server->cpu_seconds();
   const auto res = http(server->port(), "GET", "/metrics");
@@ -307,7 +311,7 @@ TEST_F(ToolsApi, MetricsByRouteAndStatusProcessBuildAndStore) {
   // process_*: against what /proc says of the server
   const auto* cpu = find("process_cpu_seconds_total", {});
   ASSERT_TRUE(cpu);
-  // (counted in clock ticks: a server that used less than one tick reads 0, so no "> 0")
+  // between the server's CPU time before the scrape (made to be at least 0.02 s above) and after
   EXPECT_GE(cpu->value, cpu_before - 1e-9);
   EXPECT_LE(cpu->value, server->cpu_seconds() + 0.5);
   const auto* rss = find("process_resident_memory_bytes", {});
@@ -331,6 +335,10 @@ TEST_F(ToolsApi, MetricsByRouteAndStatusProcessBuildAndStore) {
   EXPECT_EQ(build->value, 1.0);
   EXPECT_FALSE(build->labels.at("compiler").empty());
 
+  if (pg_store_mode()) {  // PostgreSQL's files are not this machine's
+    EXPECT_FALSE(find("arabesque_store_bytes", {{"file", "database"}}));
+    return;
+  }
   const auto* db = find("arabesque_store_bytes", {{"file", "database"}});
   ASSERT_TRUE(db);
   EXPECT_GT(db->value, 0.0);

@@ -1,13 +1,21 @@
-// The music block of Store (server/storage/store.hpp) on a real SQLite file.
+// The music block of Store (server/storage/store.hpp), against both implementations (a real
+// SQLite file in a temporary folder, a fresh database of the throwaway PostgreSQL cluster), then
+// SQLite's quota.
 #include <gtest/gtest.h>
+#include <unistd.h>
 
+#include <atomic>
 #include <cstdlib>
 #include <filesystem>
 
-#include "server/storage/store.hpp"
+#include "server/storage/pg_store.hpp"
+#include "server/storage/sqlite_store.hpp"
+#include "tests/server/support/pg_cluster.hpp"
 
 namespace server::storage {
 namespace {
+
+using test_server::PgCluster;
 
 class MusicStore : public ::testing::Test {
  protected:
@@ -20,14 +28,40 @@ class MusicStore : public ::testing::Test {
   std::filesystem::path dir_;
 };
 
+class MusicContract : public ::testing::TestWithParam<std::string> {
+ protected:
+  void SetUp() override {
+    std::string tmpl = "/tmp/arabesque-music-XXXXXX";
+    ASSERT_NE(mkdtemp(tmpl.data()), nullptr);
+    dir_ = tmpl;
+    if (pg()) {
+      if (const std::string m = PgCluster::missing(); !m.empty()) GTEST_SKIP() << m;
+      static std::atomic<int> n{0};
+      uri_ = PgCluster::shared().create_database("music_" + std::to_string(getpid()) + "_" +
+                                                 std::to_string(n++));
+    }
+  }
+  void TearDown() override { std::filesystem::remove_all(dir_); }
+  bool pg() const { return GetParam() == "postgresql"; }
+  std::unique_ptr<Store> open() {
+    if (pg()) return PgStore::open(uri_);
+    return SqliteStore::open(dir_);
+  }
+  std::filesystem::path dir_;
+  std::string uri_;
+};
+
+INSTANTIATE_TEST_SUITE_P(Stores, MusicContract, ::testing::Values("sqlite", "postgresql"),
+                         [](const auto& p) { return p.param; });
+
 std::string pattern(std::size_t n) {
   std::string s(n, '\0');
   for (std::size_t i = 0; i < n; ++i) s[i] = static_cast<char>((i * 131 + i / 251) & 0xff);
   return s;
 }
 
-TEST_F(MusicStore, PutMetaReadRangesReplaceRemove) {
-  auto s = Store::open(dir_);
+TEST_P(MusicContract, PutMetaReadRangesReplaceRemove) {
+  auto s = open();
   s->create("s-1", "One", "{}", "bmn 1\n");
   EXPECT_FALSE(s->music_meta("s-1"));
   EXPECT_FALSE(s->read_music("s-1", 0, 10));
@@ -51,8 +85,8 @@ TEST_F(MusicStore, PutMetaReadRangesReplaceRemove) {
   EXPECT_FALSE(s->music_meta("s-1"));
 }
 
-TEST_F(MusicStore, NoScoreNoMusicAndTheMusicGoesWithItsScore) {
-  auto s = Store::open(dir_);
+TEST_P(MusicContract, NoScoreNoMusicAndTheMusicGoesWithItsScore) {
+  auto s = open();
   EXPECT_FALSE(s->put_music("nope", "audio/wav", "RIFF", "x"));
   EXPECT_FALSE(s->music_meta("nope"));
   s->create("s-1", "One", "{}", "bmn 1\n");
@@ -64,7 +98,7 @@ TEST_F(MusicStore, NoScoreNoMusicAndTheMusicGoesWithItsScore) {
 }
 
 TEST_F(MusicStore, MusicPastTheQuotaIsFullAndStoresNothing) {
-  auto s = Store::open(dir_, StoreOptions{4u << 20});  // 4 MiB for the database and its WAL
+  auto s = SqliteStore::open(dir_, StoreOptions{4u << 20});  // 4 MiB for the database and its WAL
   s->create("s-1", "One", "{}", "bmn 1\n");
   ASSERT_TRUE(s->put_music("s-1", "audio/wav", pattern(1000), "small"));
   try {
@@ -77,13 +111,13 @@ TEST_F(MusicStore, MusicPastTheQuotaIsFullAndStoresNothing) {
   EXPECT_EQ(*s->read_music("s-1", 0, 5000), pattern(1000));
 }
 
-TEST_F(MusicStore, ACommittedRecordingIsThereAfterReopening) {
+TEST_P(MusicContract, ACommittedRecordingIsThereAfterReopening) {
   {
-    auto s = Store::open(dir_);
+    auto s = open();
     s->create("s-1", "One", "{}", "bmn 1\n");
     ASSERT_TRUE(s->put_music("s-1", "audio/flac", pattern(100000), "h"));
   }
-  auto s = Store::open(dir_);
+  auto s = open();
   EXPECT_EQ(*s->read_music("s-1", 0, 100000), pattern(100000));
 }
 
