@@ -20,7 +20,9 @@ std::uint64_t realtime_us() {
 ScaleOut::ScaleOut(Service& s, std::unique_ptr<rooms::SharedRooms> rows)
     : s_(s), rows_(std::move(rows)) {}
 
-ScaleOut::~ScaleOut() {
+ScaleOut::~ScaleOut() { stop(); }
+
+void ScaleOut::stop() {
   {
     std::lock_guard lock(stop_mu_);
     stopping_ = true;
@@ -28,6 +30,7 @@ ScaleOut::~ScaleOut() {
   stop_cv_.notify_all();
   if (heartbeat_.joinable()) heartbeat_.join();
   work_.join();
+  rows_->stop_listening();
 }
 
 void ScaleOut::heartbeat_loop() {

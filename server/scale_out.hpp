@@ -42,6 +42,9 @@ class ScaleOut {
   rooms::SharedRooms& rows() { return *rows_; }
   // Starts hearing the rows' announcements and the presence heartbeat.
   void listen();
+  // Stops both and finishes the controls in progress: nothing touches a room after it returns
+  // (serve() calls it before destroying the shards' handlers). Idempotent.
+  void stop();
   // This instance's Room of room `id`, made from its row when there is none yet; nullptr when
   // there is no such row (or this instance has its maximum of rooms). Throws StoreError.
   std::shared_ptr<rooms::Room> local(const std::string& id);

@@ -177,6 +177,7 @@ int serve(int argc, char** argv, int first) {
   pool.run();
   work.stop();  // requests not started yet are dropped with their connections
   work.join();
+  if (service.scale_out) service.scale_out->stop();  // no announcement reaches a room after it
   pool.shutdown();
   std::cerr << "arabesque serve: stopped" << std::endl;
   return 0;

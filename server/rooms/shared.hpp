@@ -67,6 +67,8 @@ class SharedRooms {
   };
   // Starts hearing announcements (on a thread of the implementation); call once.
   virtual void listen(Listener l) = 0;
+  // Stops hearing them: no callback runs after it returns.
+  virtual void stop_listening() = 0;
 };
 
 // The row's state as JSON text and back (exact: doubles round-trip). from_json throws

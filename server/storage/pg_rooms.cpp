@@ -52,7 +52,9 @@ void PgRooms::announce(PGconn* c, const std::string& id, const std::string& what
   run(c, "SELECT pg_notify('arabesque_rooms', $1)", {&payload});
 }
 
-PgRooms::~PgRooms() {
+PgRooms::~PgRooms() { stop_listening(); }
+
+void PgRooms::stop_listening() {
   stop_ = true;
   if (thread_.joinable()) thread_.join();
 }

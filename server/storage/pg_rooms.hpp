@@ -37,6 +37,7 @@ class PgRooms final : public rooms::SharedRooms {
                                      std::int64_t expiry_us) override;
   std::size_t sockets_elsewhere(const std::string& id) override;
   void listen(Listener l) override;
+  void stop_listening() override;
 
  private:
   void listen_loop();
