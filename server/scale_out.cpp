@@ -53,8 +53,8 @@ void ScaleOut::heartbeat_loop() {
       }
     }
     try {
-      for (const auto& id : rows_->heartbeat(
-               local, static_cast<std::int64_t>(s_.config.room_expiry_s * 1e6)))
+      for (const auto& id :
+           rows_->heartbeat(local, static_cast<std::int64_t>(s_.config.room_expiry_s * 1e6)))
         s_.rooms.remove(id, static_cast<std::uint16_t>(proto::ErrorCode::room_closed));
       for (const auto& r : s_.rooms.list()) r->set_elsewhere(rows_->sockets_elsewhere(r->id()));
     } catch (const storage::StoreError& e) {
@@ -111,27 +111,27 @@ std::shared_ptr<rooms::Room> ScaleOut::local(const std::string& id) {
 
 void ScaleOut::control(std::shared_ptr<rooms::Room> room, std::shared_ptr<rooms::Peer> from,
                        proto::Control c) {
-  boost::asio::post(work_, [this, room = std::move(room), from = std::move(from),
-                            c = std::move(c)]() mutable {
-    try {
-      const auto st = rows_->control(room->id(), [&](const proto::RoomState& old) {
-        rooms::Clock k(room->timeline(), old);
-        k.apply(c.body, realtime_us());
-        return k.state();
+  boost::asio::post(
+      work_, [this, room = std::move(room), from = std::move(from), c = std::move(c)]() mutable {
+        try {
+          const auto st = rows_->control(room->id(), [&](const proto::RoomState& old) {
+            rooms::Clock k(room->timeline(), old);
+            k.apply(c.body, realtime_us());
+            return k.state();
+          });
+          if (st)
+            room->adopt(*st, std::move(from), c.id);
+          else
+            room->reply_error(std::move(from),
+                              {proto::ErrorCode::internal, "the room no longer exists"}, c.id);
+        } catch (const storage::StoreError& e) {
+          s_.metrics.storage_errors++;
+          room->reply_error(std::move(from),
+                            {proto::ErrorCode::internal,
+                             "the database is unreachable; nothing was changed: retry"},
+                            c.id);
+        }
       });
-      if (st)
-        room->adopt(*st, std::move(from), c.id);
-      else
-        room->reply_error(std::move(from),
-                          {proto::ErrorCode::internal, "the room no longer exists"}, c.id);
-    } catch (const storage::StoreError& e) {
-      s_.metrics.storage_errors++;
-      room->reply_error(std::move(from),
-                        {proto::ErrorCode::internal,
-                         "the database is unreachable; nothing was changed: retry"},
-                        c.id);
-    }
-  });
 }
 
 }  // namespace server

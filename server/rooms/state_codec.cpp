@@ -10,9 +10,9 @@ namespace server::rooms {
 using nlohmann::json;
 
 std::string state_to_json(const proto::RoomState& s) {
-  json j = {{"seq", s.seq},         {"at_us", s.at_us}, {"playing", s.playing},
-            {"time", s.time},       {"tempo", s.tempo}, {"dancers", s.dancers},
-            {"loop", nullptr},      {"effort", json::object()}};
+  json j = {{"seq", s.seq},    {"at_us", s.at_us},        {"playing", s.playing},
+            {"time", s.time},  {"tempo", s.tempo},        {"dancers", s.dancers},
+            {"loop", nullptr}, {"effort", json::object()}};
   if (s.loop) j["loop"] = {s.loop->from_bar, s.loop->to_bar};
   if (s.effort.weight) j["effort"]["weight"] = *s.effort.weight;
   if (s.effort.time) j["effort"]["time"] = *s.effort.time;

@@ -3,8 +3,8 @@
 #include <poll.h>
 
 #include <chrono>
-#include <cstring>
 #include <cstdio>
+#include <cstring>
 #include <iostream>
 #include <random>
 #include <sstream>
@@ -72,7 +72,8 @@ void PgRooms::create(const rooms::RoomRow& row) {
     run(c,
         "INSERT INTO rooms(id, score_id, revision, title, tick_rate, created_us, seq, state, "
         "active_us) "
-        "VALUES($1, $2, $3::integer, $4, $5::double precision, $6::bigint, $7::bigint, $8, $6::bigint)",
+        "VALUES($1, $2, $3::integer, $4, $5::double precision, $6::bigint, $7::bigint, $8, "
+        "$6::bigint)",
         {&row.id, &row.score.id, &rev, &row.score.title, &tick, &created, &seq, &state});
     return 0;
   });
@@ -89,7 +90,8 @@ std::optional<rooms::RoomRow> PgRooms::get(const std::string& id) {
 
 std::vector<rooms::RoomRow> PgRooms::list() {
   return db_.guarded([&](PGconn* c) {
-    const std::string sql = std::string("SELECT ") + kColumns + " FROM rooms ORDER BY created_us, id";
+    const std::string sql =
+        std::string("SELECT ") + kColumns + " FROM rooms ORDER BY created_us, id";
     const Result r = run(c, sql.c_str());
     std::vector<rooms::RoomRow> out;
     for (int i = 0, n = PQntuples(r.get()); i < n; ++i) out.push_back(row_at(r, i));
@@ -122,7 +124,8 @@ std::optional<proto::RoomState> PgRooms::control(
     const std::string& id, const std::function<proto::RoomState(const proto::RoomState&)>& apply) {
   return db_.guarded([&](PGconn* c) -> std::optional<proto::RoomState> {
     Transaction t(c);
-    const std::string sql = std::string("SELECT ") + kColumns + " FROM rooms WHERE id = $1 FOR UPDATE";
+    const std::string sql =
+        std::string("SELECT ") + kColumns + " FROM rooms WHERE id = $1 FOR UPDATE";
     const Result r = run(c, sql.c_str(), {&id});
     if (PQntuples(r.get()) == 0) return std::nullopt;
     const proto::RoomState next = apply(row_at(r, 0).state);
@@ -145,7 +148,8 @@ std::vector<std::string> PgRooms::heartbeat(
     const std::string stale = std::to_string(now - rooms::kPresenceStaleUs);
     const std::string expired = std::to_string(now - expiry_us);
     Transaction t(c);
-    run(c, "DELETE FROM presence WHERE instance = $1 OR seen_us < $2::bigint", {&instance_, &stale});
+    run(c, "DELETE FROM presence WHERE instance = $1 OR seen_us < $2::bigint",
+        {&instance_, &stale});
     for (const auto& [id, sockets] : local) {
       const std::string n = std::to_string(sockets);
       run(c,
@@ -156,10 +160,11 @@ std::vector<std::string> PgRooms::heartbeat(
         run(c, "UPDATE rooms SET active_us = $2::bigint WHERE id = $1", {&id, &now_s});
     }
     // a room is active while any fresh presence row has sockets in it
-    const Result ended = run(c,
-        "DELETE FROM rooms r WHERE r.active_us < $1::bigint AND NOT EXISTS ("
-        "SELECT 1 FROM presence p WHERE p.room_id = r.id AND p.sockets > 0) RETURNING r.id",
-        {&expired});
+    const Result ended =
+        run(c,
+            "DELETE FROM rooms r WHERE r.active_us < $1::bigint AND NOT EXISTS ("
+            "SELECT 1 FROM presence p WHERE p.room_id = r.id AND p.sockets > 0) RETURNING r.id",
+            {&expired});
     std::vector<std::string> out;
     for (int i = 0, n = PQntuples(ended.get()); i < n; ++i) {
       out.push_back(text(ended, i, 0));
@@ -177,9 +182,9 @@ std::size_t PgRooms::sockets_elsewhere(const std::string& id) {
                                  .count();
     const std::string stale = std::to_string(now - rooms::kPresenceStaleUs);
     const Result r = run(c,
-        "SELECT COALESCE(SUM(sockets), 0) FROM presence "
-        "WHERE room_id = $1 AND instance <> $2 AND seen_us >= $3::bigint",
-        {&id, &instance_, &stale});
+                         "SELECT COALESCE(SUM(sockets), 0) FROM presence "
+                         "WHERE room_id = $1 AND instance <> $2 AND seen_us >= $3::bigint",
+                         {&id, &instance_, &stale});
     return static_cast<std::size_t>(integer(r, 0, 0));
   });
 }

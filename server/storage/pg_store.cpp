@@ -85,8 +85,7 @@ std::string PgStore::redact(const std::string& uri) {
   return out;
 }
 
-PgStore::PgStore(std::string uri)
-    : uri_(std::move(uri)), where_(redact(uri_)), db_(uri_, where_) {}
+PgStore::PgStore(std::string uri) : uri_(std::move(uri)), where_(redact(uri_)), db_(uri_, where_) {}
 
 PgStore::~PgStore() {
   {
@@ -151,8 +150,7 @@ Revision PgStore::create(const std::string& id, const std::string& title,
 }
 
 std::optional<Revision> PgStore::add_revision(const std::string& id, const std::string& title,
-                                              const std::string& summary,
-                                              const std::string& text) {
+                                              const std::string& summary, const std::string& text) {
   return db_.guarded([&](PGconn* c) -> std::optional<Revision> {
     Transaction t(c);
     // the row lock orders two instances revising the same score
@@ -174,12 +172,11 @@ std::optional<Revision> PgStore::add_revision(const std::string& id, const std::
 std::optional<Revision> PgStore::get(const std::string& id, std::optional<int> revision) {
   return db_.guarded([&](PGconn* c) -> std::optional<Revision> {
     const std::string r = revision ? std::to_string(*revision) : std::string();
-    const Result q =
-        run(c,
-            "SELECT r.revision, s.latest, r.created_us, r.title, r.summary, r.text "
-            "FROM scores s JOIN revisions r ON r.score_id = s.id "
-            "WHERE s.id = $1 AND r.revision = COALESCE($2::integer, s.latest)",
-            {&id, revision ? &r : nullptr});
+    const Result q = run(c,
+                         "SELECT r.revision, s.latest, r.created_us, r.title, r.summary, r.text "
+                         "FROM scores s JOIN revisions r ON r.score_id = s.id "
+                         "WHERE s.id = $1 AND r.revision = COALESCE($2::integer, s.latest)",
+                         {&id, revision ? &r : nullptr});
     if (PQntuples(q.get()) == 0) return std::nullopt;
     return Revision{id,
                     static_cast<int>(integer(q, 0, 0)),

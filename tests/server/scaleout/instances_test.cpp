@@ -90,7 +90,9 @@ class ThreeInstances : public ::testing::Test {
   void SetUp() override {
     if (const std::string m = PgCluster::missing(); !m.empty()) GTEST_SKIP() << m;
     uri = PgCluster::shared().create_database(fresh_db());
-    for (auto& d : data) servers.push_back(std::make_unique<ServerProcess>(d.path(), std::vector<std::string>{"--store", uri}));
+    for (auto& d : data)
+      servers.push_back(
+          std::make_unique<ServerProcess>(d.path(), std::vector<std::string>{"--store", uri}));
   }
   unsigned short port(int i) const { return servers[static_cast<std::size_t>(i)]->port(); }
   std::string uri;
@@ -125,8 +127,8 @@ TEST_F(ThreeInstances, AScoreSubmittedThroughOneIsListedAndServedByTheOthersRevi
 TEST_F(ThreeInstances, AConductorOnADrivesViewersOnBAndCOnOneClock) {
   const auto s = http(port(0), "POST", "/api/scores", sample_score(), "text/plain");
   const std::string sid = json::parse(s.body).at("id");
-  const auto r = http(port(0), "POST", "/api/rooms", json{{"score_id", sid}}.dump(),
-                      "application/json");
+  const auto r =
+      http(port(0), "POST", "/api/rooms", json{{"score_id", sid}}.dump(), "application/json");
   ASSERT_EQ(r.status, 201u) << r.body;
   const std::string room = json::parse(r.body).at("id");
   for (int i = 1; i < 3; ++i) {
@@ -319,7 +321,8 @@ TEST(PostgresqlOutage, RoomsPlayOnControlAndWritesAnswer503AndReadyzFollows) {
   ASSERT_TRUE(on_b);
   EXPECT_EQ(on_b->at("state"), st->at("state"));
   EXPECT_EQ(http(b.port(), "POST", "/api/scores", sample_score(), "text/plain").status, 201u);
-  EXPECT_EQ(http(b.port(), "GET", "/api/scores/" + sid).status, 200u) << "an acknowledged score was lost";
+  EXPECT_EQ(http(b.port(), "GET", "/api/scores/" + sid).status, 200u)
+      << "an acknowledged score was lost";
 }
 
 }  // namespace
@@ -364,8 +367,8 @@ TEST(Presence, RoomFullHoldsAcrossInstancesAndARoomNobodyHoldsExpires) {
   std::this_thread::sleep_for(std::chrono::milliseconds(2 * 1000 + 200));
   EXPECT_EQ(clients_on(s[0]->port(), full) + clients_on(s[1]->port(), full), 63);
   WsClient again(s[2]->port(), "/ws/rooms/" + full);
-  EXPECT_TRUE(again.read_type("hello")) << "closed " << again.close_code() << " refused "
-                                        << again.refused_status();
+  EXPECT_TRUE(again.read_type("hello"))
+      << "closed " << again.close_code() << " refused " << again.refused_status();
 
   // a room with a socket on some instance lives on; one nobody holds ends after the expiry
   const std::string kept = make_room(), left = make_room();
@@ -396,7 +399,9 @@ class Haproxy {
     f << "global\n  maxconn 2000\n"
          "defaults\n  mode http\n  timeout connect 500ms\n  timeout client 30s\n"
          "  timeout server 30s\n  timeout tunnel 1h\n  option redispatch\n  retries 3\n"
-         "frontend fe\n  bind 127.0.0.1:" << port_ << "\n  default_backend be\n"
+         "frontend fe\n  bind 127.0.0.1:"
+      << port_
+      << "\n  default_backend be\n"
          "backend be\n  balance roundrobin\n  option httpchk GET /readyz\n"
          "  default-server inter 200ms fall 1 rise 2\n";
     int i = 0;
@@ -451,7 +456,8 @@ TEST(Failover, AViewerOfAKilledInstanceStreamsAgainThroughHaproxyAtTheRightScore
   std::vector<std::unique_ptr<ServerProcess>> s;
   std::vector<unsigned short> ports;
   for (auto& x : d) {
-    s.push_back(std::make_unique<ServerProcess>(x.path(), std::vector<std::string>{"--store", uri}));
+    s.push_back(
+        std::make_unique<ServerProcess>(x.path(), std::vector<std::string>{"--store", uri}));
     ports.push_back(s.back()->port());
   }
   Haproxy lb(ports, cfg.path());
@@ -499,17 +505,19 @@ TEST(Failover, AViewerOfAKilledInstanceStreamsAgainThroughHaproxyAtTheRightScore
     first = next_frame(*viewer, nullptr, 1000ms);
   }
   ASSERT_TRUE(first);
-  const double back_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - killed).count();
+  const double back_s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - killed).count();
   EXPECT_LT(back_s, 2.0) << "the viewer was not streaming again within 2 s";
   const auto after = decode(*first);
   // the same room clock: score time moved by tempo x the wall time between the two frames
-  const double expected = before->header().score_time +
-                          0.25 * static_cast<double>(after.header().send_time_us -
-                                                     before->header().send_time_us) / 1e6;
+  const double expected =
+      before->header().score_time +
+      0.25 * static_cast<double>(after.header().send_time_us - before->header().send_time_us) / 1e6;
   EXPECT_NEAR(after.header().score_time, expected, 0.25 / 60.0 + 0.001);
-  std::printf("[ figure ] viewer streaming again %.0f ms after kill -9 of its instance; "
-              "score time off by %.1f us\n",
-              back_s * 1e3, std::abs(after.header().score_time - expected) * 1e6);
+  std::printf(
+      "[ figure ] viewer streaming again %.0f ms after kill -9 of its instance; "
+      "score time off by %.1f us\n",
+      back_s * 1e3, std::abs(after.header().score_time - expected) * 1e6);
 
   // every instance killed: nothing acknowledged is lost
   for (auto& x : s) x->stop(SIGKILL);
@@ -537,9 +545,9 @@ TEST(Migrate, ASqliteStoreMovesIntoPostgresqlWithEveryRevisionOnceOnly) {
     ServerProcess s(sqlite.path());
     id = json::parse(http(s.port(), "POST", "/api/scores", sample_score(), "text/plain").body)
              .at("id");
-    ASSERT_EQ(http(s.port(), "PUT", "/api/scores/" + id, sample_score() + "# two\n", "text/plain")
-                  .status,
-              200u);
+    ASSERT_EQ(
+        http(s.port(), "PUT", "/api/scores/" + id, sample_score() + "# two\n", "text/plain").status,
+        200u);
     before = json::parse(http(s.port(), "GET", "/api/scores/" + id + "?revision=1").body);
     s.stop(SIGTERM);
   }

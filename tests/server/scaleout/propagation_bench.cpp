@@ -47,8 +47,8 @@ std::vector<double> measure(unsigned short conductor_port, unsigned short viewer
       std::fprintf(stderr, "no state at the viewer for control %d\n", i);
       break;
     }
-    ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0)
-                     .count());
+    ms.push_back(
+        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
     conductor.read_type("state");  // the conductor's reply
   }
   return ms;
@@ -60,10 +60,10 @@ void streaming(const char* name, ServerProcess& server, int viewers, double seco
   const unsigned short port = server.port();
   const auto s = http(port, "POST", "/api/scores", sample_score(), "text/plain");
   const std::string sid = json::parse(s.body).at("id");
-  const std::string room = json::parse(http(port, "POST", "/api/rooms",
-                                            json{{"score_id", sid}}.dump(), "application/json")
-                                           .body)
-                               .at("id");
+  const std::string room =
+      json::parse(
+          http(port, "POST", "/api/rooms", json{{"score_id", sid}}.dump(), "application/json").body)
+          .at("id");
   WsClient conductor(port, "/ws/rooms/" + room + "?role=conductor");
   conductor.read_type("hello");
   conductor.send_text(R"({"type":"loop","from_bar":1,"to_bar":2})");
@@ -83,13 +83,17 @@ void streaming(const char* name, ServerProcess& server, int viewers, double seco
   }
   const double cpu = server.cpu_seconds() - cpu0;
   std::printf("%-44s %d viewers, %.0f s: %ld frames, server %.2f CPU-s, %.0f frames per CPU-s\n",
-              name, viewers, seconds, frames, cpu, cpu > 0 ? static_cast<double>(frames) / cpu : 0.0);
+              name, viewers, seconds, frames, cpu,
+              cpu > 0 ? static_cast<double>(frames) / cpu : 0.0);
 }
 
 void report(const char* name, std::vector<double> ms) {
   if (ms.empty()) return;
   std::sort(ms.begin(), ms.end());
-  auto at = [&](double q) { return ms[std::min(ms.size() - 1, static_cast<std::size_t>(q * static_cast<double>(ms.size())))]; };
+  auto at = [&](double q) {
+    return ms[std::min(ms.size() - 1,
+                       static_cast<std::size_t>(q * static_cast<double>(ms.size())))];
+  };
   std::printf("%-44s n=%zu  p50 %.2f ms  p99 %.2f ms  max %.2f ms\n", name, ms.size(), at(0.5),
               at(0.99), ms.back());
 }

@@ -101,7 +101,8 @@ TEST_P(StoreContract, CreateReviseGetListRemove) {
 
 TEST_P(StoreContract, TextSurvivesByteForByte) {
   auto s = open();
-  const std::string text = "bmn 1\ntitle \"Ça, 'quoted' \\\\ $1 ; DROP TABLE scores; --\"\n\t\xe2\x99\xab\n";
+  const std::string text =
+      "bmn 1\ntitle \"Ça, 'quoted' \\\\ $1 ; DROP TABLE scores; --\"\n\t\xe2\x99\xab\n";
   s->create("s-1", "Ça va", R"({"t":"é"})", text);
   EXPECT_EQ(s->get("s-1")->text, text);
   EXPECT_EQ(s->get("s-1")->title, "Ça va");
@@ -283,7 +284,8 @@ TEST_F(PgStoreTest, AStoppedServerIsUnavailableThenTheStoreReconnects) {
   auto s = PgStore::open(uri);
   s->create("s-1", "One", "{}", "acknowledged");
   own.stop();
-  for (int i = 0; i < 2; ++i) {  // the first call finds the connection lost, the second cannot connect
+  for (int i = 0; i < 2;
+       ++i) {  // the first call finds the connection lost, the second cannot connect
     try {
       s->create("s-2", "Two", "{}", "b");
       FAIL() << "a write succeeded with the server stopped";

@@ -94,8 +94,8 @@ PgCluster::PgCluster(std::string dir) : dir_(std::move(dir)) {
   give_to_postgres(dir_);
   if (!fs::exists(dir_ + "/data/PG_VERSION")) {
     const std::string log = dir_ + "/initdb.log";
-    if (run({bin_dir() + "/initdb", "-D", dir_ + "/data", "-A", "trust", "-U", "postgres",
-             "-E", "UTF8", "--locale=C", "--no-sync"},
+    if (run({bin_dir() + "/initdb", "-D", dir_ + "/data", "-A", "trust", "-U", "postgres", "-E",
+             "UTF8", "--locale=C", "--no-sync"},
             log) != 0)
       throw std::runtime_error("initdb failed:\n" + slurp(log));
   }
@@ -123,8 +123,7 @@ void PgCluster::start() {
   if (run({bin_dir() + "/pg_ctl", "-D", dir_ + "/data", "-l", log, "-w", "-t", "30", "-o", opts,
            "start"},
           dir_ + "/pg_ctl.log") != 0)
-    throw std::runtime_error("pg_ctl start failed:\n" + slurp(dir_ + "/pg_ctl.log") +
-                             slurp(log));
+    throw std::runtime_error("pg_ctl start failed:\n" + slurp(dir_ + "/pg_ctl.log") + slurp(log));
   running_ = true;
 }
 
