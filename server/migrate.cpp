@@ -44,7 +44,7 @@ int migrate(int argc, char** argv, int first) {
   try {
     auto from = storage::SqliteStore::open(data);
     auto to = storage::PgStore::open(store);
-    int copied = 0, skipped = 0;
+    int copied = 0, skipped = 0, recordings = 0;
     for (const auto& latest : from->list()) {
       std::vector<storage::Revision> revs;
       for (int r = 1; r <= latest.revision; ++r)
@@ -56,9 +56,16 @@ int migrate(int argc, char** argv, int first) {
         std::cerr << "arabesque migrate: " << latest.id << " is in " << to->where()
                   << " already: left as it is\n";
       }
+      // the score's recording, unless the target has one (so a migration cut off between a
+      // score and its recording completes when run again)
+      if (const auto m = from->music_meta(latest.id); m && !to->music_meta(latest.id)) {
+        const auto bytes = from->read_music(latest.id, 0, m->size);
+        if (bytes && to->put_music(latest.id, m->content_type, *bytes, m->sha256)) ++recordings;
+      }
     }
     std::cerr << "arabesque migrate: " << copied << " score(s) copied, " << skipped
-              << " already there, from " << from->where() << " to " << to->where() << "\n";
+              << " already there, " << recordings << " recording(s) copied, from "
+              << from->where() << " to " << to->where() << "\n";
     return 0;
   } catch (const storage::StoreError& e) {
     std::cerr << "arabesque migrate: " << e.what() << "\n";

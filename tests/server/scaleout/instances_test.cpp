@@ -535,6 +535,14 @@ TEST(Failover, AViewerOfAKilledInstanceStreamsAgainThroughHaproxyAtTheRightScore
 
 namespace {
 
+// A small RIFF/WAVE body (the magic bytes the music routes check; the samples are not played).
+std::string tiny_wav() {
+  std::string body = "RIFF";
+  body += std::string("\x40\x00\x00\x00", 4) + "WAVEfmt ";
+  for (int i = 0; i < 60; ++i) body += static_cast<char>(i * 7);
+  return body;
+}
+
 TEST(Migrate, ASqliteStoreMovesIntoPostgresqlWithEveryRevisionOnceOnly) {
   if (const std::string m = PgCluster::missing(); !m.empty()) GTEST_SKIP() << m;
   const std::string uri = PgCluster::shared().create_database(fresh_db());
@@ -549,6 +557,8 @@ TEST(Migrate, ASqliteStoreMovesIntoPostgresqlWithEveryRevisionOnceOnly) {
         http(s.port(), "PUT", "/api/scores/" + id, sample_score() + "# two\n", "text/plain").status,
         200u);
     before = json::parse(http(s.port(), "GET", "/api/scores/" + id + "?revision=1").body);
+    ASSERT_EQ(http(s.port(), "PUT", "/api/scores/" + id + "/music", tiny_wav(), "audio/wav").status,
+              201u);
     s.stop(SIGTERM);
   }
   const std::string cmd = std::string(ARABESQUE_BIN) + " migrate --data " + sqlite.path() +
@@ -567,6 +577,11 @@ TEST(Migrate, ASqliteStoreMovesIntoPostgresqlWithEveryRevisionOnceOnly) {
   EXPECT_EQ(json::parse(http(pg.port(), "GET", "/api/scores/" + id + "?revision=1").body), before);
   EXPECT_EQ(json::parse(http(pg.port(), "GET", "/api/scores/" + id).body).at("text"),
             sample_score() + "# two\n");
+  // the recording came along (the second run found it there and copied none)
+  EXPECT_NE(said.find("0 recording(s) copied"), std::string::npos) << said;
+  const auto music = http(pg.port(), "GET", "/api/scores/" + id + "/music");
+  EXPECT_EQ(music.status, 200u);
+  EXPECT_EQ(music.body, tiny_wav());
   EXPECT_NE(std::system((std::string(ARABESQUE_BIN) + " migrate --data x 2>/dev/null").c_str()), 0);
 }
 
