@@ -94,7 +94,7 @@ TEST(Vocabulary, TablesAreCompleteAndLowerCase) {
   EXPECT_EQ(lookup(tempo_words(), "prestissimo"), TempoWord::prestissimo);
   EXPECT_EQ(lookup(tempo_words(), "moderate"), TempoWord::moderate);
   EXPECT_EQ(facing_words().size(), 8u);
-  EXPECT_EQ(statement_words().size(), 32u);
+  EXPECT_EQ(statement_words().size(), 33u);  // with `music` (alignment, bmn-text.md §3.1)
   for (const auto& k : statement_words()) {
     for (char c : k.word) EXPECT_FALSE(c >= 'A' && c <= 'Z') << k.word;
     const int kinds =
