@@ -102,7 +102,8 @@ std::shared_ptr<rooms::Room> ScaleOut::local(const std::string& id) {
       s_.io.context(shard).get_executor(), row->id, row->score, compiled, row->tick_rate,
       s_.metrics, static_cast<double>(shard) / static_cast<double>(s_.io.size()), row->state,
       row->created_us,
-      [this](std::shared_ptr<rooms::Room> r, std::shared_ptr<rooms::Peer> from, proto::Control c) {
+      [this](std::shared_ptr<rooms::Room> r, std::shared_ptr<rooms::Peer> from,
+             std::optional<proto::Control> c) {
         control(std::move(r), std::move(from), std::move(c));
       });
   room->set_elsewhere(elsewhere);
@@ -110,26 +111,32 @@ std::shared_ptr<rooms::Room> ScaleOut::local(const std::string& id) {
 }
 
 void ScaleOut::control(std::shared_ptr<rooms::Room> room, std::shared_ptr<rooms::Peer> from,
-                       proto::Control c) {
+                       std::optional<proto::Control> c) {
   boost::asio::post(
       work_, [this, room = std::move(room), from = std::move(from), c = std::move(c)]() mutable {
+        const proto::ClientId id = c ? c->id : proto::ClientId{};
         try {
           const auto st = rows_->control(room->id(), [&](const proto::RoomState& old) {
             rooms::Clock k(room->timeline(), old);
-            k.apply(c.body, realtime_us());
+            if (c)
+              k.apply(c->body, realtime_us());
+            else
+              k.settle(realtime_us());  // unchanged (same seq) when another instance settled it
             return k.state();
           });
           if (st)
-            room->adopt(*st, std::move(from), c.id);
-          else
+            room->adopt(*st, std::move(from), id);
+          else if (from)
             room->reply_error(std::move(from),
-                              {proto::ErrorCode::internal, "the room no longer exists"}, c.id);
+                              {proto::ErrorCode::internal, "the room no longer exists"}, id);
         } catch (const storage::StoreError& e) {
           s_.metrics.storage_errors++;
-          room->reply_error(std::move(from),
-                            {proto::ErrorCode::internal,
-                             "the database is unreachable; nothing was changed: retry"},
-                            c.id);
+          // a settle is asked again by no one: the room holds its end until the next control
+          if (from)
+            room->reply_error(std::move(from),
+                              {proto::ErrorCode::internal,
+                               "the database is unreachable; nothing was changed: retry"},
+                              id);
         }
       });
 }

@@ -50,8 +50,10 @@ class ScaleOut {
   std::shared_ptr<rooms::Room> local(const std::string& id);
 
  private:
+  // A conductor's control on the room's row, or (no control, no peer) the room's pause at its
+  // end (rooms::Relay).
   void control(std::shared_ptr<rooms::Room> room, std::shared_ptr<rooms::Peer> from,
-               proto::Control c);
+               std::optional<proto::Control> c);
   void heartbeat_loop();
   Service& s_;
   std::unique_ptr<rooms::SharedRooms> rows_;

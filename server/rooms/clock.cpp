@@ -49,8 +49,12 @@ void Clock::rebase(std::uint64_t now_us) {
   state_.at_us = std::max(now_us, state_.at_us);
 }
 
+bool Clock::past_end(std::uint64_t now_us) const {
+  return state_.playing && !state_.loop && time_at(now_us) >= timeline_.duration;
+}
+
 bool Clock::settle(std::uint64_t now_us) {
-  if (!state_.playing || state_.loop || time_at(now_us) < timeline_.duration) return false;
+  if (!past_end(now_us)) return false;
   rebase(now_us);
   state_.playing = false;
   ++state_.seq;

@@ -53,6 +53,8 @@ class Clock {
   // Playing past the end without a loop pauses at the end: returns true when that changed the
   // state (seq + 1), so the room broadcasts it.
   bool settle(std::uint64_t now_us);
+  // Playing, without a loop, at or past the end: what settle() would pause.
+  bool past_end(std::uint64_t now_us) const;
 
   // Indices into timeline().dancers of the chosen dancers, ascending.
   std::vector<std::size_t> chosen() const;

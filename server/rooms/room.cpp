@@ -80,7 +80,12 @@ void Room::schedule() {
 void Room::tick() {
   const auto t0 = std::chrono::steady_clock::now();
   const std::uint64_t now = now_us();
-  if (!relay_ && clock_.settle(now)) broadcast_state(nullptr, {});
+  if (!relay_) {
+    if (clock_.settle(now)) broadcast_state(nullptr, {});
+  } else if (clock_.past_end(now) && settle_asked_ != clock_.state().seq) {
+    settle_asked_ = clock_.state().seq;
+    relay_(shared_from_this(), nullptr, std::nullopt);
+  }
   const double t = clock_.time_at(now);
   const proto::RoomState& st = clock_.state();
   if (st.playing && t < last_time_) discontinuity_ = true;  // loop wrap-around

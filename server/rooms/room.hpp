@@ -65,9 +65,11 @@ class Room;
 
 // The shared mode (server/rooms/shared.hpp): a conductor's control that passed the checks goes
 // to the relay instead of the room's own clock; the relay applies it on the room's row and hands
-// the committed state back with adopt(), or an error with reply_error().
+// the committed state back with adopt(), or an error with reply_error(). A room that plays past
+// its end without a loop calls the relay once per state with no control and no peer: the relay
+// pauses the row at the end (Clock::settle) unless another instance did it first.
 using Relay = std::function<void(std::shared_ptr<Room> room, std::shared_ptr<Peer> from,
-                                 proto::Control c)>;
+                                 std::optional<proto::Control> c)>;
 
 class Room : public std::enable_shared_from_this<Room> {
  public:
@@ -79,8 +81,8 @@ class Room : public std::enable_shared_from_this<Room> {
        double phase = 0.0);
 
   // A room in `state` (read from its row) whose controls go to `relay` (the shared mode). Such
-  // a room does not pause itself at the end of the score (a state change is a row's); playing
-  // on, it stays at the end until the next control.
+  // a room does not pause itself at the end of the score (a state change is a row's): it asks
+  // the relay to, and holds the last pose until the paused state comes back.
   Room(boost::asio::any_io_executor ex, std::string id, proto::ScoreRef score,
        std::shared_ptr<const scores::Compiled> compiled, double tick_rate, Metrics& metrics,
        double phase, proto::RoomState state, std::int64_t created_us, Relay relay);
@@ -135,6 +137,7 @@ class Room : public std::enable_shared_from_this<Room> {
   Metrics& metrics_;
   Clock clock_;
   const Relay relay_;
+  std::uint64_t settle_asked_ = ~std::uint64_t{0};  // the state's seq the relay was asked to settle
   std::vector<Member> members_;
   std::optional<proto::MusicRef> music_;
   std::uint32_t frame_index_ = 0;

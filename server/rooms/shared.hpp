@@ -46,7 +46,8 @@ class SharedRooms {
   // Deletes the rows of a score's rooms (the score was deleted), announcing each.
   virtual void remove_score(const std::string& score_id) = 0;
   // Locks the row, replaces its state by apply(state) (whose seq must be the old one + 1),
-  // commits and announces it. nullopt when the room does not exist.
+  // commits and announces it; an apply that returns the state with its seq unchanged changes
+  // and announces nothing. nullopt when the room does not exist.
   virtual std::optional<proto::RoomState> control(
       const std::string& id,
       const std::function<proto::RoomState(const proto::RoomState&)>& apply) = 0;

@@ -128,7 +128,9 @@ std::optional<proto::RoomState> PgRooms::control(
         std::string("SELECT ") + kColumns + " FROM rooms WHERE id = $1 FOR UPDATE";
     const Result r = run(c, sql.c_str(), {&id});
     if (PQntuples(r.get()) == 0) return std::nullopt;
-    const proto::RoomState next = apply(row_at(r, 0).state);
+    const proto::RoomState old = row_at(r, 0).state;
+    const proto::RoomState next = apply(old);
+    if (next.seq == old.seq) return next;  // nothing to change (the transaction rolls back)
     const std::string seq = std::to_string(next.seq);
     const std::string state = rooms::state_to_json(next);
     run(c, "UPDATE rooms SET seq = $2::bigint, state = $3 WHERE id = $1", {&id, &seq, &state});

@@ -248,6 +248,41 @@ bool status_becomes(unsigned short port, const std::string& target, unsigned wan
 }
 
 // Frames for `span` on `c`: their count and the score time they advanced by.
+// The end of the piece: three instances tick the room, each sees it play past its end, and the
+// row pauses it there once (one state, seq + 1), as one instance of the SQLite mode does.
+TEST_F(ThreeInstances, APieceThatPlaysToItsEndPausesThereOnceForEveryInstance) {
+  const auto s = http(port(0), "POST", "/api/scores", sample_score(), "text/plain");
+  const std::string sid = json::parse(s.body).at("id");
+  const auto r =
+      http(port(0), "POST", "/api/rooms", json{{"score_id", sid}}.dump(), "application/json");
+  ASSERT_EQ(r.status, 201u) << r.body;
+  const std::string room = json::parse(r.body).at("id");
+  WsClient a(port(0), "/ws/rooms/" + room + "?role=conductor");
+  WsClient b(port(1), "/ws/rooms/" + room + "?role=viewer");
+  WsClient c(port(2), "/ws/rooms/" + room + "?role=viewer");
+  ASSERT_TRUE(a.open() && b.open() && c.open());
+  const auto hello = a.read_type("hello");
+  ASSERT_TRUE(hello && b.read_type("hello") && c.read_type("hello"));
+  const double duration = json::parse(*hello).at("timeline").at("duration");
+
+  a.send_text(json{{"type", "seek"}, {"time", duration - 0.3}, {"id", 1}}.dump());
+  ASSERT_TRUE(a.read_type("state"));
+  a.send_text(R"({"type":"play","id":2})");
+  const auto played = a.read_type("state");
+  ASSERT_TRUE(played);
+  const std::uint64_t seq = json::parse(*played).at("state").at("seq");
+  for (auto* v : {&a, &b, &c}) {
+    const auto end = state_at_least(*v, seq + 1, 3000ms);
+    ASSERT_TRUE(end) << "the room did not pause at its end";
+    const json st = end->at("state");
+    EXPECT_EQ(st.at("seq"), seq + 1);
+    EXPECT_EQ(st.at("playing"), false);
+    EXPECT_NEAR(st.at("time").get<double>(), duration, 1e-6);
+  }
+  // each instance asked; the row changed once
+  for (auto* v : {&a, &b, &c}) EXPECT_FALSE(state_at_least(*v, seq + 2, 1000ms));
+}
+
 std::pair<int, double> frames_for(WsClient& c, std::chrono::milliseconds span) {
   const auto until = std::chrono::steady_clock::now() + span;
   int n = 0;
