@@ -9,14 +9,6 @@
 
 namespace server {
 
-namespace {
-std::uint64_t realtime_us() {
-  return static_cast<std::uint64_t>(std::chrono::duration_cast<std::chrono::microseconds>(
-                                        std::chrono::system_clock::now().time_since_epoch())
-                                        .count());
-}
-}  // namespace
-
 ScaleOut::ScaleOut(Service& s, std::unique_ptr<rooms::SharedRooms> rows)
     : s_(s), rows_(std::move(rows)) {}
 
@@ -119,9 +111,9 @@ void ScaleOut::control(std::shared_ptr<rooms::Room> room, std::shared_ptr<rooms:
           const auto st = rows_->control(room->id(), [&](const proto::RoomState& old) {
             rooms::Clock k(room->timeline(), old);
             if (c)
-              k.apply(c->body, realtime_us());
+              k.apply(c->body, rooms::realtime_us());
             else
-              k.settle(realtime_us());  // unchanged (same seq) when another instance settled it
+              k.settle(rooms::realtime_us());  // unchanged (same seq) when another instance settled it
             return k.state();
           });
           if (st)

@@ -12,6 +12,7 @@
 //  - Not thread-safe: the room calls it on its strand.
 #pragma once
 
+#include <chrono>
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -19,6 +20,14 @@
 #include "proto/messages.hpp"
 
 namespace server::rooms {
+
+// CLOCK_REALTIME now, microseconds since the epoch: the time base of every room state (`at_us`),
+// the same on every instance whose clock is synchronised (NTP).
+inline std::uint64_t realtime_us() {
+  return static_cast<std::uint64_t>(std::chrono::duration_cast<std::chrono::microseconds>(
+                                        std::chrono::system_clock::now().time_since_epoch())
+                                        .count());
+}
 
 struct Timeline {
   double duration = 0.0;               // seconds, >= 0

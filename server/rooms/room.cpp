@@ -8,14 +8,6 @@ namespace server::rooms {
 
 namespace net = boost::asio;
 
-namespace {
-std::uint64_t realtime_us() {
-  return static_cast<std::uint64_t>(std::chrono::duration_cast<std::chrono::microseconds>(
-                                        std::chrono::system_clock::now().time_since_epoch())
-                                        .count());
-}
-}  // namespace
-
 Room::Room(net::any_io_executor ex, std::string id, proto::ScoreRef score,
            std::shared_ptr<const scores::Compiled> compiled, double tick_rate, Metrics& metrics,
            double phase)

@@ -195,6 +195,13 @@ class AvatarTest : public ::testing::Test {
     }
     return static_cast<J>(mesh_->joints[v][best]);
   }
+  // The triangles carried by the head (its first vertex's dominant joint).
+  static std::vector<Tri> head_triangles() {
+    std::vector<Tri> out;
+    for (const Tri& t : triangles(*mesh_))
+      if (dominant(t.a) == J::head) out.push_back(t);
+    return out;
+  }
   static skeleton::Skeleton* dancer_;
   static Mesh* mesh_;
   static tinygltf::Model* model_;
@@ -432,11 +439,7 @@ TEST_F(AvatarTest, TheFaceHasEyesAndBrows) {
   const auto rest = skeleton::rest_positions(*dancer_);
   const glm::vec3 head = rest[index(J::head)];
   const float top = dancer_->tip[index(J::head)].y;
-  const std::vector<Tri> all = triangles(*mesh_);
-  std::vector<Tri> head_tris;
-  for (const Tri& t : all) {
-    if (dominant(t.a) == J::head) head_tris.push_back(t);
-  }
+  const std::vector<Tri> head_tris = head_triangles();
   // hair-coloured triangles facing the audience on the face (between chin and hairline)
   std::map<int, std::vector<float>> heights;  // side (+1 left, -1 right) -> centroid heights
   for (const Tri& t : head_tris) {
@@ -478,11 +481,7 @@ TEST_F(AvatarTest, TheFaceHasAMouth) {
   const auto rest = skeleton::rest_positions(*dancer_);
   const glm::vec3 head = rest[index(J::head)];
   const float top = dancer_->tip[index(J::head)].y;
-  const std::vector<Tri> all = triangles(*mesh_);
-  std::vector<Tri> head_tris;
-  for (const Tri& t : all) {
-    if (dominant(t.a) == J::head) head_tris.push_back(t);
-  }
+  const std::vector<Tri> head_tris = head_triangles();
   float lo_x = 1.0f, hi_x = -1.0f, lo_y = 1e3f, hi_y = -1e3f;
   int seen = 0;
   for (const Tri& t : head_tris) {
