@@ -19,6 +19,11 @@ APT_PACKAGES=(
 # Node.js and npm (JavaScript decoder tests, glTF validator, viewer tests): any install that
 # provides both commands will do (a machine may carry a Node.js build that bundles npm, which
 # Debian's separate npm package would conflict with).
+# Python 3 (standard library only): scripts/make-music.py synthesises the bundled accompaniment
+# for the music tests; any python3 on the PATH will do.
+if ! command -v python3 >/dev/null 2>&1; then
+  APT_PACKAGES+=(python3)
+fi
 if ! command -v node >/dev/null 2>&1 || ! command -v npm >/dev/null 2>&1; then
   APT_PACKAGES+=(nodejs npm)
 fi
