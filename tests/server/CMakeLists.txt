@@ -23,7 +23,7 @@ add_test(NAME server_pg_stop COMMAND pg_fixture stop ${PG_TEST_DIR})
 set_tests_properties(server_pg_start PROPERTIES FIXTURES_SETUP pg LABELS server)
 set_tests_properties(server_pg_stop PROPERTIES FIXTURES_CLEANUP pg LABELS server)
 set(PG_TEST_PROPERTIES FIXTURES_REQUIRED pg ENVIRONMENT ARABESQUE_TEST_PG=${PG_TEST_DIR})
-target_link_libraries(server_test_support PUBLIC Boost::headers Threads::Threads
+target_link_libraries(server_test_support PUBLIC Boost::headers Threads::Threads proto GTest::gtest
                                                  nlohmann_json::nlohmann_json server_test_pg)
 
 # pg_service_suite(TARGET): the black-box suite TARGET once more, its servers on the PostgreSQL

@@ -39,13 +39,6 @@ std::string fresh_db() {
   return "scale_" + std::to_string(getpid()) + "_" + std::to_string(n++);
 }
 
-proto::FrameView decode(const WsClient::Message& m) {
-  const auto r = proto::decode_frame(
-      {reinterpret_cast<const std::uint8_t*>(m.data.data()), m.data.size()}, 51);
-  EXPECT_TRUE(r) << proto::to_string(r.error);
-  return r.frame;
-}
-
 // The next state message whose seq is at least `seq` (frames and other texts skipped).
 std::optional<json> state_at_least(WsClient& c, std::uint64_t seq,
                                    std::chrono::milliseconds timeout = 3000ms) {
@@ -56,20 +49,6 @@ std::optional<json> state_at_least(WsClient& c, std::uint64_t seq,
     if (!m) return std::nullopt;
     json j = json::parse(*m);
     if (j.at("state").at("seq").get<std::uint64_t>() >= seq) return j;
-  }
-  return std::nullopt;
-}
-
-// The next binary frame (texts skipped; kept in `texts` when given).
-std::optional<WsClient::Message> next_frame(WsClient& c, std::vector<json>* texts = nullptr,
-                                            std::chrono::milliseconds timeout = 3000ms) {
-  const auto deadline = std::chrono::steady_clock::now() + timeout;
-  while (std::chrono::steady_clock::now() < deadline) {
-    auto m = c.read(std::chrono::duration_cast<std::chrono::milliseconds>(
-        deadline - std::chrono::steady_clock::now()));
-    if (!m) return std::nullopt;
-    if (!m->text) return m;
-    if (texts) texts->push_back(json::parse(m->data));
   }
   return std::nullopt;
 }
@@ -125,12 +104,7 @@ TEST_F(ThreeInstances, AScoreSubmittedThroughOneIsListedAndServedByTheOthersRevi
 }
 
 TEST_F(ThreeInstances, AConductorOnADrivesViewersOnBAndCOnOneClock) {
-  const auto s = http(port(0), "POST", "/api/scores", sample_score(), "text/plain");
-  const std::string sid = json::parse(s.body).at("id");
-  const auto r =
-      http(port(0), "POST", "/api/rooms", json{{"score_id", sid}}.dump(), "application/json");
-  ASSERT_EQ(r.status, 201u) << r.body;
-  const std::string room = json::parse(r.body).at("id");
+  const std::string room = make_room(port(0)).room;
   for (int i = 1; i < 3; ++i) {
     const auto g = http(port(i), "GET", "/api/rooms/" + room);
     ASSERT_EQ(g.status, 200u) << g.body;
@@ -251,12 +225,7 @@ bool status_becomes(unsigned short port, const std::string& target, unsigned wan
 // The end of the piece: three instances tick the room, each sees it play past its end, and the
 // row pauses it there once (one state, seq + 1), as one instance of the SQLite mode does.
 TEST_F(ThreeInstances, APieceThatPlaysToItsEndPausesThereOnceForEveryInstance) {
-  const auto s = http(port(0), "POST", "/api/scores", sample_score(), "text/plain");
-  const std::string sid = json::parse(s.body).at("id");
-  const auto r =
-      http(port(0), "POST", "/api/rooms", json{{"score_id", sid}}.dump(), "application/json");
-  ASSERT_EQ(r.status, 201u) << r.body;
-  const std::string room = json::parse(r.body).at("id");
+  const std::string room = make_room(port(0)).room;
   WsClient a(port(0), "/ws/rooms/" + room + "?role=conductor");
   WsClient b(port(1), "/ws/rooms/" + room + "?role=viewer");
   WsClient c(port(2), "/ws/rooms/" + room + "?role=viewer");

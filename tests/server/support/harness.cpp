@@ -1,5 +1,7 @@
 #include "tests/server/support/harness.hpp"
 
+#include <gtest/gtest.h>
+
 #include <fcntl.h>
 #include <signal.h>
 #include <arpa/inet.h>
@@ -440,6 +442,37 @@ std::string json_field(const std::string& json, const std::string& key) {
   const auto j = nlohmann::json::parse(json, nullptr, false);
   if (!j.is_object() || !j.contains(key)) return "";
   return j[key].is_string() ? j[key].get<std::string>() : j[key].dump();
+}
+
+Room make_room(unsigned short port, double tick) {
+  using nlohmann::json;
+  const auto s = http(port, "POST", "/api/scores", sample_score(), "text/plain");
+  EXPECT_EQ(s.status, 201u) << s.body;
+  const std::string sid = json::parse(s.body).at("id");
+  const auto r = http(port, "POST", "/api/rooms",
+                      json{{"score_id", sid}, {"tick_rate", tick}}.dump(), "application/json");
+  EXPECT_EQ(r.status, 201u) << r.body;
+  return {sid, json::parse(r.body).at("id")};
+}
+
+proto::FrameView decode(const WsClient::Message& m) {
+  const auto r = proto::decode_frame(
+      {reinterpret_cast<const std::uint8_t*>(m.data.data()), m.data.size()}, 51);
+  EXPECT_TRUE(r) << proto::to_string(r.error);
+  return r.frame;
+}
+
+std::optional<WsClient::Message> next_frame(WsClient& c, std::vector<nlohmann::json>* texts,
+                                            std::chrono::milliseconds timeout) {
+  const auto deadline = std::chrono::steady_clock::now() + timeout;
+  while (std::chrono::steady_clock::now() < deadline) {
+    auto m = c.read(std::chrono::duration_cast<std::chrono::milliseconds>(
+        deadline - std::chrono::steady_clock::now()));
+    if (!m) return std::nullopt;
+    if (!m->text) return m;
+    if (texts) texts->push_back(nlohmann::json::parse(m->data));
+  }
+  return std::nullopt;
 }
 
 }  // namespace test_server

@@ -17,6 +17,10 @@
 #include <string>
 #include <vector>
 
+#include <nlohmann/json.hpp>
+
+#include "proto/frame.hpp"
+
 namespace test_server {
 
 // True when $ARABESQUE_TEST_STORE is "postgresql": every ServerProcess then keeps its scores in
@@ -127,5 +131,19 @@ class WsClient {
 // The BMN text of a small valid score (two dancers A and B, 3/4, a few bars).
 std::string sample_score();
 std::string json_field(const std::string& json, const std::string& key);  // top-level string
+
+// A stored sample_score() and a room playing it at `tick` Hz, made through `port`'s REST API.
+struct Room {
+  std::string score, room;
+};
+Room make_room(unsigned short port, double tick = 60);
+
+// A binary room frame decoded (a failure is a test failure); 51 joints.
+proto::FrameView decode(const WsClient::Message& m);
+
+// The next binary frame (JSON messages are appended to `texts` when given).
+std::optional<WsClient::Message> next_frame(WsClient& c, std::vector<nlohmann::json>* texts = nullptr,
+                                            std::chrono::milliseconds timeout =
+                                                std::chrono::milliseconds(3000));
 
 }  // namespace test_server

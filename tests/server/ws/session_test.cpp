@@ -23,39 +23,6 @@ using json = nlohmann::json;
 using namespace test_server;
 using namespace std::chrono_literals;
 
-struct Room {
-  std::string score, room;
-};
-
-Room make_room(unsigned short port, double tick = 60) {
-  const auto s = http(port, "POST", "/api/scores", sample_score(), "text/plain");
-  const std::string sid = json::parse(s.body).at("id");
-  const auto r = http(port, "POST", "/api/rooms",
-                      json{{"score_id", sid}, {"tick_rate", tick}}.dump(), "application/json");
-  return {sid, json::parse(r.body).at("id")};
-}
-
-proto::FrameView decode(const WsClient::Message& m) {
-  const auto r = proto::decode_frame(
-      {reinterpret_cast<const std::uint8_t*>(m.data.data()), m.data.size()}, 51);
-  EXPECT_TRUE(r) << proto::to_string(r.error);
-  return r.frame;
-}
-
-// The next binary frame (JSON messages are appended to `texts`).
-std::optional<WsClient::Message> next_frame(WsClient& c, std::vector<json>* texts = nullptr,
-                                            std::chrono::milliseconds timeout = 3000ms) {
-  const auto deadline = std::chrono::steady_clock::now() + timeout;
-  while (std::chrono::steady_clock::now() < deadline) {
-    auto m = c.read(std::chrono::duration_cast<std::chrono::milliseconds>(
-        deadline - std::chrono::steady_clock::now()));
-    if (!m) return std::nullopt;
-    if (!m->text) return m;
-    if (texts) texts->push_back(json::parse(m->data));
-  }
-  return std::nullopt;
-}
-
 class Ws : public ::testing::Test {
  protected:
   TempDir data;
