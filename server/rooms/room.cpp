@@ -11,17 +11,9 @@ namespace net = boost::asio;
 Room::Room(net::any_io_executor ex, std::string id, proto::ScoreRef score,
            std::shared_ptr<const scores::Compiled> compiled, double tick_rate, Metrics& metrics,
            double phase)
-    : strand_(net::make_strand(ex)),
-      timer_(strand_),
-      id_(std::move(id)),
-      score_(std::move(score)),
-      compiled_(std::move(compiled)),
-      tick_rate_(tick_rate),
-      phase_(phase),
-      metrics_(metrics),
-      clock_(compiled_->timeline, realtime_us()),
-      sample_(engine::skeleton::kJointCount),
-      created_us_(static_cast<std::int64_t>(realtime_us())) {}
+    : Room(std::move(ex), std::move(id), std::move(score), compiled, tick_rate, metrics, phase,
+           Clock(compiled->timeline, realtime_us()).state(),
+           static_cast<std::int64_t>(realtime_us()), Relay{}) {}
 
 Room::Room(net::any_io_executor ex, std::string id, proto::ScoreRef score,
            std::shared_ptr<const scores::Compiled> compiled, double tick_rate, Metrics& metrics,
