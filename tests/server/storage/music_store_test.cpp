@@ -11,6 +11,7 @@
 #include "server/storage/pg_store.hpp"
 #include "server/storage/sqlite_store.hpp"
 #include "tests/server/support/pg_cluster.hpp"
+#include "tests/server/storage/both_stores.hpp"
 
 namespace server::storage {
 namespace {
@@ -28,28 +29,7 @@ class MusicStore : public ::testing::Test {
   std::filesystem::path dir_;
 };
 
-class MusicContract : public ::testing::TestWithParam<std::string> {
- protected:
-  void SetUp() override {
-    std::string tmpl = "/tmp/arabesque-music-XXXXXX";
-    ASSERT_NE(mkdtemp(tmpl.data()), nullptr);
-    dir_ = tmpl;
-    if (pg()) {
-      if (const std::string m = PgCluster::missing(); !m.empty()) GTEST_SKIP() << m;
-      static std::atomic<int> n{0};
-      uri_ = PgCluster::shared().create_database("music_" + std::to_string(getpid()) + "_" +
-                                                 std::to_string(n++));
-    }
-  }
-  void TearDown() override { std::filesystem::remove_all(dir_); }
-  bool pg() const { return GetParam() == "postgresql"; }
-  std::unique_ptr<Store> open() {
-    if (pg()) return PgStore::open(uri_);
-    return SqliteStore::open(dir_);
-  }
-  std::filesystem::path dir_;
-  std::string uri_;
-};
+class MusicContract : public BothStores {};
 
 INSTANTIATE_TEST_SUITE_P(Stores, MusicContract, ::testing::Values("sqlite", "postgresql"),
                          [](const auto& p) { return p.param; });

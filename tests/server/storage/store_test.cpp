@@ -3,6 +3,7 @@
 #include "server/storage/pg_store.hpp"
 #include "server/storage/sqlite_store.hpp"
 #include "tests/server/support/pg_cluster.hpp"
+#include "tests/server/storage/both_stores.hpp"
 
 #include <gtest/gtest.h>
 #include <libpq-fe.h>
@@ -38,29 +39,7 @@ void sql(const std::string& uri, const std::string& statement) {
   PQfinish(c);
 }
 
-class StoreContract : public ::testing::TestWithParam<std::string> {
- protected:
-  void SetUp() override {
-    if (pg()) {
-      if (const std::string m = PgCluster::missing(); !m.empty()) GTEST_SKIP() << m;
-      uri_ = PgCluster::shared().create_database(fresh_db_name());
-    } else {
-      std::string tmpl = "/tmp/arabesque-store-XXXXXX";
-      ASSERT_NE(mkdtemp(tmpl.data()), nullptr);
-      dir_ = tmpl;
-    }
-  }
-  void TearDown() override {
-    if (!dir_.empty()) std::filesystem::remove_all(dir_);
-  }
-  bool pg() const { return GetParam() == "postgresql"; }
-  std::unique_ptr<Store> open() {
-    if (pg()) return PgStore::open(uri_);
-    return SqliteStore::open(dir_);
-  }
-  std::filesystem::path dir_;
-  std::string uri_;
-};
+class StoreContract : public BothStores {};
 
 INSTANTIATE_TEST_SUITE_P(Stores, StoreContract, ::testing::Values("sqlite", "postgresql"),
                          [](const auto& p) { return p.param; });
