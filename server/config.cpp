@@ -17,6 +17,7 @@ const char* const kServeUsage =
     "usage: arabesque serve [--host H] [--port P] [--data DIR] [--tick-hz N] [--origin ORIGIN]...\n"
     "                       [--token T | --no-token] [--bundled DIR] [--web DIR] [--threads N]\n"
     "                       [--max-db-mib N] [--allowed-host NAME]... [--store URI]\n"
+    "                       [--room-expiry S] [--room-capacity N]\n"
     "\n"
     "Runs the rehearsal service: the REST API (/api/...), room WebSockets (/ws/rooms/{id}),\n"
     "/livez, /readyz, /metrics and the viewer at /. Runs until SIGINT or SIGTERM, then closes\n"
@@ -32,6 +33,9 @@ const char* const kServeUsage =
     "                   one database; the schema is created or migrated at start-up\n"
     "  --room-expiry S  with --store: a room with no WebSocket on any instance for S seconds\n"
     "                   ends (ARABESQUE_ROOM_EXPIRY; 1-86400, default 600)\n"
+    "  --room-capacity N  WebSockets one room admits, the conductors' included; with --store\n"
+    "                   counted over every instance, so give them all the same N\n"
+    "                   (ARABESQUE_ROOM_CAPACITY; 1-4096, default 64)\n"
     "  --tick-hz N      frames per second of new rooms, 10-120 (ARABESQUE_TICK_HZ; default 60)\n"
     "  --origin ORIGIN  also allow browser pages from ORIGIN (e.g. http://tablet.local:8080);\n"
     "                   repeatable (ARABESQUE_ORIGIN, comma-separated). Same-origin pages\n"
@@ -112,7 +116,8 @@ Config parse_config(int argc, char** argv, int first,
                             {"--threads", "ARABESQUE_THREADS", {}},
                             {"--max-db-mib", "ARABESQUE_MAX_DB_MIB", {}},
                             {"--store", "ARABESQUE_STORE", {}},
-                            {"--room-expiry", "ARABESQUE_ROOM_EXPIRY", {}}};
+                            {"--room-expiry", "ARABESQUE_ROOM_EXPIRY", {}},
+                            {"--room-capacity", "ARABESQUE_ROOM_CAPACITY", {}}};
   for (auto& x : s)
     if (const char* v = getenv(x.env)) x.value = v;
   if (const char* v = getenv("ARABESQUE_ORIGIN")) {
@@ -216,6 +221,12 @@ Config parse_config(int argc, char** argv, int first,
       c.error = "--room-expiry takes seconds 1-86400, not \"" + *get("--room-expiry") + "\"";
     else
       c.room_expiry_s = v;
+  }
+  if (get("--room-capacity")) {
+    if (!number(*get("--room-capacity"), 1, 4096, v) || v != std::floor(v))
+      c.error = "--room-capacity takes an integer 1-4096, not \"" + *get("--room-capacity") + "\"";
+    else
+      c.room_capacity = static_cast<std::size_t>(v);
   }
   c.data_dir = get("--data") ? *get("--data") : default_data_dir(getenv);
   if (get("--store") && c.error.empty()) {

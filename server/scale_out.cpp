@@ -99,6 +99,7 @@ std::shared_ptr<rooms::Room> ScaleOut::local(const std::string& id) {
         control(std::move(r), std::move(from), std::move(c));
       });
   room->set_elsewhere(elsewhere);
+  room->set_capacity(s_.config.room_capacity);
   return s_.rooms.add_or_get(room);
 }
 

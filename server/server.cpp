@@ -41,26 +41,29 @@ constexpr std::chrono::seconds kDrainTimeout{5};
 constexpr int kWorkerThreads = 2;
 
 // The open files the service's limits can use: every HTTP connection and reserve place, every
-// room socket, and a margin for the database, the event loops and the viewer's files.
-constexpr rlim_t kFilesNeeded =
-    http::kMaxConnections + http::kReserveConnections + rooms::kMaxRooms * rooms::kMaxClientsPerRoom +
-    64;
+// room socket (kMaxRooms rooms of `room_capacity`), and a margin for the database, the event
+// loops and the viewer's files.
+rlim_t files_needed(std::size_t room_capacity) {
+  return http::kMaxConnections + http::kReserveConnections + rooms::kMaxRooms * room_capacity +
+         64;
+}
 
-// Raises the soft open-files limit towards kFilesNeeded (up to the hard limit); a warning when
+// Raises the soft open-files limit towards files_needed() (up to the hard limit); a warning when
 // it stays below.
-void raise_open_files_limit() {
+void raise_open_files_limit(std::size_t room_capacity) {
+  const rlim_t needed = files_needed(room_capacity);
   rlimit l{};
   if (getrlimit(RLIMIT_NOFILE, &l) != 0) return;
-  if (l.rlim_cur < kFilesNeeded) {
+  if (l.rlim_cur < needed) {
     rlimit want = l;
-    want.rlim_cur = l.rlim_max == RLIM_INFINITY ? kFilesNeeded : std::min(kFilesNeeded, l.rlim_max);
+    want.rlim_cur = l.rlim_max == RLIM_INFINITY ? needed : std::min(needed, l.rlim_max);
     if (setrlimit(RLIMIT_NOFILE, &want) == 0) l = want;
   }
-  if (l.rlim_cur < kFilesNeeded)
+  if (l.rlim_cur < needed)
     std::cerr << "arabesque serve: warning: the open-files limit is " << l.rlim_cur
-              << "; the service's limits need " << kFilesNeeded << " (" << http::kMaxConnections
+              << "; the service's limits need " << needed << " (" << http::kMaxConnections
               << " HTTP connections + " << http::kReserveConnections << " reserve, "
-              << rooms::kMaxRooms * rooms::kMaxClientsPerRoom
+              << rooms::kMaxRooms * room_capacity
               << " room sockets, 64 more): past it new connections wait (raise LimitNOFILE or "
                  "ulimit -n)"
               << std::endl;
@@ -79,7 +82,7 @@ int serve(int argc, char** argv, int first) {
     return 2;
   }
   std::signal(SIGPIPE, SIG_IGN);
-  raise_open_files_limit();
+  raise_open_files_limit(config.room_capacity);
 
   std::unique_ptr<storage::Store> store;
   try {

@@ -99,7 +99,7 @@ json score_json(const storage::Revision& r, bool with_text) {
 rooms::RoomInfo row_info(Service& s, const rooms::RoomRow& row) {
   const auto local = s.rooms.get(row.id);
   return rooms::RoomInfo{row.id, row.score, row.tick_rate, local ? local->info().clients : 0,
-                         row.created_us};
+                         row.created_us, s.config.room_capacity};
 }
 
 json room_json(const rooms::RoomInfo& i, const Request& req) {
@@ -108,6 +108,7 @@ json room_json(const rooms::RoomInfo& i, const Request& req) {
           {"score", {{"id", i.score.id}, {"revision", i.score.revision}, {"title", i.score.title}}},
           {"tick_rate", i.tick_rate},
           {"clients", i.clients},
+          {"capacity", i.capacity},
           {"created_us", i.created_us},
           {"ws", "/ws/rooms/" + i.id},
           {"ws_url", host.empty() ? json(nullptr) : json("ws://" + host + "/ws/rooms/" + i.id)}};
@@ -377,6 +378,7 @@ Response create_room(Service& s, const Request& req) {
       s.io.context(shard).get_executor(), new_id("r-"),
       proto::ScoreRef{rev->id, rev->revision, rev->title}, compiled, tick, s.metrics,
       static_cast<double>(shard) / static_cast<double>(s.io.size()));
+  room->set_capacity(s.config.room_capacity);
   if (const auto meta = s.store->music_meta(rev->id)) room->set_music(music_ref(rev->id, *meta));
   if (!s.rooms.add(room))
     return problem_for(req, 503, "Service Unavailable",

@@ -127,7 +127,7 @@ void Room::join(std::shared_ptr<Peer> peer, proto::Role role) {
                             "room closed");
       return;
     }
-    if (self->members_.size() + self->elsewhere_ >= kMaxClientsPerRoom) {
+    if (self->members_.size() + self->elsewhere_ >= self->capacity_) {
       peer->close_from_room(static_cast<std::uint16_t>(proto::ErrorCode::room_full), "room full");
       return;
     }
@@ -240,7 +240,7 @@ void Room::update_info() {
 
 RoomInfo Room::info() const {
   std::lock_guard lock(info_mu_);
-  return RoomInfo{id_, score_, tick_rate_, info_clients_, created_us_};
+  return RoomInfo{id_, score_, tick_rate_, info_clients_, created_us_, capacity_};
 }
 
 }  // namespace server::rooms

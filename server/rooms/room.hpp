@@ -57,9 +57,12 @@ struct RoomInfo {
   double tick_rate = 60.0;
   std::size_t clients = 0;
   std::int64_t created_us = 0;
+  std::size_t capacity = 0;  // the WebSockets the room admits (all instances together)
 };
 
-inline constexpr std::size_t kMaxClientsPerRoom = 64;
+// The WebSockets one room admits (serve --room-capacity; with --store, across every instance).
+inline constexpr std::size_t kDefaultRoomCapacity = 64;
+inline constexpr std::size_t kMaxRoomCapacity = 4096;
 
 class Room;
 
@@ -89,7 +92,7 @@ class Room : public std::enable_shared_from_this<Room> {
 
   void start();  // starts the tick timer
   // Adds a member: it gets the hello now and frames from the next tick. A full room (its
-  // members and the sockets elsewhere reach kMaxClientsPerRoom) closes the peer with 4101.
+  // members and the sockets elsewhere reach the capacity) closes the peer with 4101.
   void join(std::shared_ptr<Peer> peer, proto::Role role);
   void leave(const Peer* peer);
   // A parsed control message from a conductor: checked against the score, applied, answered
@@ -105,8 +108,11 @@ class Room : public std::enable_shared_from_this<Room> {
   void reply_error(std::shared_ptr<Peer> to, proto::Error e, proto::ClientId id);
   const Timeline& timeline() const { return compiled_->timeline; }
   // The shared mode: sockets of this room on the other instances (their last heartbeats); a
-  // join counts them against kMaxClientsPerRoom. Any thread.
+  // join counts them against the capacity. Any thread.
   void set_elsewhere(std::size_t n) { elsewhere_ = n; }
+  // The WebSockets the room admits, 1..kMaxRoomCapacity (default kDefaultRoomCapacity). Before
+  // start().
+  void set_capacity(std::size_t n) { capacity_ = n; }
   // Closes every member with `code` and stops ticking.
   void close(std::uint16_t code, std::string reason);
 
@@ -151,6 +157,7 @@ class Room : public std::enable_shared_from_this<Room> {
   std::vector<glm::quat> sample_;
 
   std::atomic<std::size_t> elsewhere_{0};
+  std::size_t capacity_ = kDefaultRoomCapacity;
   mutable std::mutex info_mu_;  // guards info_clients_ for info()
   std::size_t info_clients_ = 0;
   const std::int64_t created_us_;

@@ -56,7 +56,17 @@ TEST(Config, BadValuesAreUsageErrors) {
   EXPECT_NE(parse({"--port"}).error, "");
   EXPECT_NE(parse({"--bogus"}).error, "");
   EXPECT_NE(parse({}, {{"ARABESQUE_TICK_HZ", "1000"}}).error, "");
+  EXPECT_NE(parse({"--room-capacity", "0"}).error, "");
+  EXPECT_NE(parse({"--room-capacity", "4097"}).error, "");
+  EXPECT_NE(parse({"--room-capacity", "2.5"}).error, "");
   EXPECT_TRUE(parse({"--help"}).help);
+}
+
+TEST(Config, RoomCapacityFromFlagOrEnvironment) {
+  EXPECT_EQ(parse({}).room_capacity, 64u);
+  EXPECT_EQ(parse({"--room-capacity", "600"}).room_capacity, 600u);
+  EXPECT_EQ(parse({}, {{"ARABESQUE_ROOM_CAPACITY", "200"}}).room_capacity, 200u);
+  EXPECT_EQ(parse({"--room-capacity=10"}, {{"ARABESQUE_ROOM_CAPACITY", "200"}}).room_capacity, 10u);
 }
 
 TEST(Config, TheStoreIsTheDataFolderUnlessAPostgresqlUri) {

@@ -345,7 +345,7 @@ TEST(Presence, RoomFullHoldsAcrossInstancesAndARoomNobodyHoldsExpires) {
   std::vector<std::unique_ptr<ServerProcess>> s;
   for (auto& x : d)
     s.push_back(std::make_unique<ServerProcess>(
-        x.path(), std::vector<std::string>{"--store", uri, "--room-expiry", "2"}));
+        x.path(), std::vector<std::string>{"--store", uri, "--room-expiry", "2", "--room-capacity", "8"}));
   const std::string sid =
       json::parse(http(s[0]->port(), "POST", "/api/scores", sample_score(), "text/plain").body)
           .at("id");
@@ -358,9 +358,9 @@ TEST(Presence, RoomFullHoldsAcrossInstancesAndARoomNobodyHoldsExpires) {
   };
   const std::string full = make_room();
 
-  // 64 sockets (the cap of a room) over A and B: one more on C is refused with room_full
+  // 8 sockets (the room's capacity) over A and B: one more on C is refused with room_full
   std::vector<std::unique_ptr<WsClient>> members;
-  for (int i = 0; i < 64; ++i) {
+  for (int i = 0; i < 8; ++i) {
     members.push_back(std::make_unique<WsClient>(s[i % 2]->port(), "/ws/rooms/" + full));
     ASSERT_TRUE(members.back()->read_type("hello")) << i;
   }
@@ -369,7 +369,7 @@ TEST(Presence, RoomFullHoldsAcrossInstancesAndARoomNobodyHoldsExpires) {
   EXPECT_EQ(extra.wait_close(3000ms), 4101);
   members.pop_back();  // one leaves B: after a heartbeat there is room on C again
   std::this_thread::sleep_for(std::chrono::milliseconds(2 * 1000 + 200));
-  EXPECT_EQ(clients_on(s[0]->port(), full) + clients_on(s[1]->port(), full), 63);
+  EXPECT_EQ(clients_on(s[0]->port(), full) + clients_on(s[1]->port(), full), 7);
   WsClient again(s[2]->port(), "/ws/rooms/" + full);
   EXPECT_TRUE(again.read_type("hello"))
       << "closed " << again.close_code() << " refused " << again.refused_status();

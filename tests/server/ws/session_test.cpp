@@ -384,6 +384,29 @@ TEST_F(Ws, DeletingTheRoomClosesItsSocketsWith4100) {
   EXPECT_EQ(c.wait_close(3000ms), 4100);
 }
 
+// --room-capacity: a room admits that many sockets, conductors included; one more is closed
+// with 4101 room_full, and a place that frees up is taken again. The room's JSON says it.
+TEST(WsCapacity, ARoomAdmitsItsCapacityAndClosesTheNextWith4101) {
+  TempDir data;
+  ServerProcess s(data.path(), {"--room-capacity", "3"});
+  const Room r = make_room(s.port());
+  EXPECT_EQ(json::parse(http(s.port(), "GET", "/api/rooms/" + r.room).body).at("capacity"), 3);
+  std::vector<std::unique_ptr<WsClient>> members;
+  members.push_back(std::make_unique<WsClient>(s.port(), "/ws/rooms/" + r.room + "?role=conductor"));
+  for (int i = 0; i < 2; ++i)
+    members.push_back(std::make_unique<WsClient>(s.port(), "/ws/rooms/" + r.room));
+  for (auto& m : members) ASSERT_TRUE(m->read_type("hello"));
+  WsClient extra(s.port(), "/ws/rooms/" + r.room);
+  EXPECT_EQ(extra.wait_close(3000ms), 4101);
+  members.pop_back();
+  const auto until = std::chrono::steady_clock::now() + 3s;
+  while (json::parse(http(s.port(), "GET", "/api/rooms/" + r.room).body).at("clients") != 2 &&
+         std::chrono::steady_clock::now() < until)
+    std::this_thread::sleep_for(20ms);
+  WsClient again(s.port(), "/ws/rooms/" + r.room);
+  EXPECT_TRUE(again.read_type("hello")) << "closed " << again.close_code();
+}
+
 // A slow reader gets fewer frames, the server's queue stays bounded, and a reader that stops
 // for longer than the write stall limit is closed with 4103.
 TEST(WsSlow, ASlowReaderIsBoundedAndAStalledOneClosedTooSlow) {
