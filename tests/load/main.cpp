@@ -51,10 +51,11 @@ constexpr const char* kUsage =
     "usage: arabesque-load --url URL [--rooms R] [--viewers-per-room V] [--seconds S]\n"
     "                      [--warmup S] [--score ID | --score-file FILE] [--peer]\n"
     "                      [--server-pid PID] [--threads N] [--token T] [--record FILE]\n"
-    "                      [--idle N]\n"
+    "                      [--idle N] [--also-url URL --also-pid PID]...\n"
     "  --url URL            the service, http://127.0.0.1:8080 or ws://...; loopback only\n"
     "  --rooms R            rooms to create (1..64, default 1)\n"
-    "  --viewers-per-room V sockets per room (1..64, default 1); the first is the conductor,\n"
+    "  --viewers-per-room V sockets per room (1..4096, default 1; the service admits its\n"
+    "                       --room-capacity); the first is the conductor,\n"
     "                       which loops the whole score and plays it\n"
     "  --seconds S          the measurement window (0.5..600, default 10)\n"
     "  --warmup S           streaming before the window opens (0..60, default 2)\n"
@@ -67,7 +68,12 @@ constexpr const char* kUsage =
     "  --record FILE        write the hello and the frames one viewer got in the window\n"
     "                       (the Node peer's input; format in tests/load/README.md)\n"
     "  --idle N             instead of streaming: hold N silent TCP connections for --seconds\n"
-    "                       and report the server's memory per idle connection (1..1000)\n";
+    "                       and report the server's memory per idle connection (1..1000)\n"
+    "  --also-url URL       another instance sharing the rooms (serve --store): the sockets\n"
+    "                       go round robin over --url and every --also-url (the conductor on\n"
+    "                       --url); repeatable\n"
+    "  --also-pid PID       that instance's process, for its CPU in the report (`instances`);\n"
+    "                       repeatable, in the order of --also-url\n";
 
 struct Options {
   std::string host = "127.0.0.1";
@@ -84,7 +90,31 @@ struct Options {
   std::string token;
   std::string record;
   int idle = 0;
+  std::vector<std::pair<std::string, std::string>> also;  // more instances: host, port
+  std::vector<int> also_pids;
 };
+
+// host and port of http://H:P, ws://H:P or H:P ([::1]:P for IPv6); an error message, else empty.
+std::string parse_url(const std::string& v, std::string& host, std::string& port) {
+  auto rest = v;
+  for (const char* scheme : {"http://", "ws://"})
+    if (rest.rfind(scheme, 0) == 0) rest = rest.substr(std::string(scheme).size());
+  rest = rest.substr(0, rest.find('/'));
+  if (!rest.empty() && rest[0] == '[') {  // [::1]:8080
+    const auto close = rest.find(']');
+    if (close == std::string::npos) return "a bad IPv6 address";
+    host = rest.substr(1, close - 1);
+    if (close + 1 < rest.size() && rest[close + 1] == ':') port = rest.substr(close + 2);
+  } else if (const auto colon = rest.rfind(':'); colon != std::string::npos) {
+    host = rest.substr(0, colon);
+    port = rest.substr(colon + 1);
+  } else {
+    host = rest;
+    port = "80";
+  }
+  if (host.empty()) return "no host";
+  return {};
+}
 
 std::int64_t steady_us() {
   return std::chrono::duration_cast<std::chrono::microseconds>(
@@ -120,28 +150,19 @@ std::string parse(int argc, char** argv, Options& o, bool& help) {
     const std::string v = argv[++i];
     double d = 0;
     if (a == "--url") {
-      auto rest = v;
-      for (const char* scheme : {"http://", "ws://"})
-        if (rest.rfind(scheme, 0) == 0) rest = rest.substr(std::string(scheme).size());
-      rest = rest.substr(0, rest.find('/'));
-      if (!rest.empty() && rest[0] == '[') {  // [::1]:8080
-        const auto close = rest.find(']');
-        if (close == std::string::npos) return "--url: a bad IPv6 address";
-        o.host = rest.substr(1, close - 1);
-        if (close + 1 < rest.size() && rest[close + 1] == ':') o.port = rest.substr(close + 2);
-      } else if (const auto colon = rest.rfind(':'); colon != std::string::npos) {
-        o.host = rest.substr(0, colon);
-        o.port = rest.substr(colon + 1);
-      } else {
-        o.host = rest;
-        o.port = "80";
-      }
-      if (o.host.empty()) return "--url: no host";
+      if (const auto e = parse_url(v, o.host, o.port); !e.empty()) return "--url: " + e;
+    } else if (a == "--also-url") {
+      std::string h, p;
+      if (const auto e = parse_url(v, h, p); !e.empty()) return "--also-url: " + e;
+      o.also.emplace_back(h, p);
+    } else if (a == "--also-pid") {
+      if (!number(v, 1, 1 << 30, d)) return "--also-pid must be a process id";
+      o.also_pids.push_back(static_cast<int>(d));
     } else if (a == "--rooms") {
       if (!number(v, 1, 64, d)) return "--rooms must be 1..64";
       o.rooms = static_cast<int>(d);
     } else if (a == "--viewers-per-room") {
-      if (!number(v, 1, 64, d)) return "--viewers-per-room must be 1..64";
+      if (!number(v, 1, 4096, d)) return "--viewers-per-room must be 1..4096";
       o.viewers = static_cast<int>(d);
     } else if (a == "--seconds") {
       if (!number(v, 0.5, 600, o.seconds)) return "--seconds must be 0.5..600";
@@ -168,6 +189,8 @@ std::string parse(int argc, char** argv, Options& o, bool& help) {
       return "unknown option " + a;
     }
   }
+  if (o.also_pids.size() > o.also.size()) return "--also-pid without its --also-url";
+  if (o.rooms * o.viewers > 8192) return "at most 8192 sockets (--rooms x --viewers-per-room)";
   return {};
 }
 
@@ -457,6 +480,19 @@ int run(const Options& o) {
     return 2;
   }
   if (o.idle) return run_idle(o, eps);
+  // the instances the sockets go to, round robin: --url first
+  std::vector<tcp::resolver::results_type> instances{eps};
+  for (const auto& [h, p] : o.also) {
+    auto more = resolver.resolve(h, p, ec);
+    if (ec || !all_loopback(more)) {
+      std::cerr << "arabesque-load: --also-url " << h << ":" << p
+                << " does not resolve to a loopback address\n";
+      return 2;
+    }
+    instances.push_back(std::move(more));
+  }
+  std::vector<std::optional<ProcSample>> also_start(o.also_pids.size()),
+      also_end(o.also_pids.size());
 
   // rooms
   std::vector<std::string> rooms;
@@ -527,7 +563,7 @@ int run(const Options& o) {
     auto c = std::make_shared<Conn>(*ctx[static_cast<std::size_t>(i % o.threads)], fig, sh, o.host,
                                     target, conductor, r);
     conns.push_back(c);
-    c->start(eps);
+    c->start(instances[static_cast<std::size_t>(seat) % instances.size()]);
     while (i + 1 - (sh.connected + sh.failed) >= kBatch &&
            std::chrono::steady_clock::now() < connect_deadline)
       std::this_thread::sleep_for(std::chrono::milliseconds(1));
@@ -538,12 +574,14 @@ int run(const Options& o) {
   std::this_thread::sleep_for(std::chrono::duration<double>(o.warmup));
   const auto self_start = sample_process(0);
   const auto server_start = sample(o.server_pid);
+  for (std::size_t k = 0; k < o.also_pids.size(); ++k) also_start[k] = sample(o.also_pids[k]);
   const std::int64_t window_start = steady_us();
   sh.measuring = true;
   std::this_thread::sleep_for(std::chrono::duration<double>(o.seconds));
   sh.measuring = false;
   const double window = static_cast<double>(steady_us() - window_start) * 1e-6;
   const auto server_end = sample(o.server_pid);
+  for (std::size_t k = 0; k < o.also_pids.size(); ++k) also_end[k] = sample(o.also_pids[k]);
   const auto self_end = sample_process(0);
 
   sh.stopping = true;
@@ -643,6 +681,21 @@ int run(const Options& o) {
         {"rss_kib_per_socket", connected ? static_cast<double>(server_end->rss_kib - server_before->rss_kib) /
                                                connected
                                          : 0.0}};
+  if (!o.also.empty()) {
+    json inst = json::array();
+    for (std::size_t k = 0; k < instances.size(); ++k) {
+      std::size_t sockets = 0;  // seats k, k + n, ... of every room
+      for (std::size_t seat = k; seat < static_cast<std::size_t>(o.viewers); seat += instances.size())
+        sockets += static_cast<std::size_t>(o.rooms);
+      json x{{"target", k == 0 ? o.host + ":" + o.port : o.also[k - 1].first + ":" + o.also[k - 1].second},
+             {"sockets", sockets}};
+      const auto& a = k == 0 ? server_start : (k - 1 < also_start.size() ? also_start[k - 1] : std::nullopt);
+      const auto& b = k == 0 ? server_end : (k - 1 < also_end.size() ? also_end[k - 1] : std::nullopt);
+      if (a && b) x["cpu_cores"] = (b->cpu_seconds - a->cpu_seconds) / window;
+      inst.push_back(std::move(x));
+    }
+    report["instances"] = std::move(inst);
+  }
   const bool ok = connected == total && all.closed_early == 0 && all.decode_errors == 0 &&
                   all.bad_hello == 0 && produced > 0;
   const double p99_ms = static_cast<double>(all.latency.quantile(0.99)) / 1000.0;

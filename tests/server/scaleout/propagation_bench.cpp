@@ -4,12 +4,15 @@
 //  - postgresql: three instances on one throwaway PostgreSQL cluster, conductor on A, viewer on C
 //    (the transaction on the room row, NOTIFY, C's LISTEN, C's room, C's socket).
 // Then the streaming cost of one instance in each mode (frames per server CPU-second, one
-// playing room of 32 viewers for 5 s, two rounds alternating).
+// playing room of 32 viewers for 5 s, two rounds alternating), and one room of 600 sockets over
+// three instances (`--room-capacity 600`), measured by arabesque-load (tests/load/README.md):
+// its report's lines for frame rate, drops, latency and each instance's CPU.
 // Prints p50, p99 and max in milliseconds over N controls (argv[1], default 200), paced at 9 a
 // second (the service rate-limits a conductor to 10 a second after a burst).
 #include <nlohmann/json.hpp>
 
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cstdio>
 #include <memory>
@@ -98,6 +101,50 @@ void report(const char* name, std::vector<double> ms) {
               at(0.99), ms.back());
 }
 
+// One room of `sockets` WebSockets spread round robin over three instances, streaming for
+// `seconds` (the conductor on the first); prints arabesque-load's figures.
+void big_room(const std::string& uri, int sockets, double seconds) {
+  TempDir d[3];
+  std::vector<std::unique_ptr<ServerProcess>> s;
+  for (auto& x : d)
+    s.push_back(std::make_unique<ServerProcess>(
+        x.path(), std::vector<std::string>{"--store", uri, "--room-capacity", std::to_string(sockets)}));
+  const std::string score =
+      json::parse(http(s[0]->port(), "POST", "/api/scores", sample_score(), "text/plain").body)
+          .at("id");
+  std::string cmd = std::string(ARABESQUE_LOAD_BIN) + " --url http://127.0.0.1:" +
+                    std::to_string(s[0]->port()) + " --score " + score +
+                    " --viewers-per-room " + std::to_string(sockets) + " --seconds " +
+                    std::to_string(seconds) + " --threads 2 --server-pid " +
+                    std::to_string(s[0]->pid());
+  for (int k = 1; k < 3; ++k)
+    cmd += " --also-url http://127.0.0.1:" + std::to_string(s[static_cast<std::size_t>(k)]->port()) +
+           " --also-pid " + std::to_string(s[static_cast<std::size_t>(k)]->pid());
+  std::string out;
+  if (FILE* p = popen(cmd.c_str(), "r")) {
+    std::array<char, 4096> buf{};
+    while (std::size_t n = fread(buf.data(), 1, buf.size(), p)) out.append(buf.data(), n);
+    pclose(p);
+  }
+  const json r = json::parse(out, nullptr, false);
+  if (r.is_discarded() || !r.contains("frames")) {
+    std::printf("one room over three instances: arabesque-load gave no report\n%s\n", out.c_str());
+    return;
+  }
+  std::printf("one room of %d over three instances, %.0f s: %d connected, fps per socket %.1f "
+              "(min %.1f), dropped %.4f %%, latency p50 %.2f ms p99 %.2f ms, closed early %d\n",
+              sockets, seconds, r["connected"].get<int>(), r["fps_per_socket"]["mean"].get<double>(),
+              r["fps_per_socket"]["min"].get<double>(),
+              100.0 * r["frames"]["dropped_fraction"].get<double>(),
+              r["latency_ms"]["p50"].get<double>(), r["latency_ms"]["p99"].get<double>(),
+              r["closed_early"].get<int>());
+  for (const auto& i : r["instances"])
+    std::printf("  instance %s: %zu sockets, %.2f cores\n", i["target"].get<std::string>().c_str(),
+                i["sockets"].get<std::size_t>(), i.value("cpu_cores", 0.0));
+  if (r.contains("load_generator"))
+    std::printf("  load generator: %.2f cores\n", r["load_generator"]["cpu_cores"].get<double>());
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -121,5 +168,6 @@ int main(int argc, char** argv) {
     streaming("stream, sqlite instance:", one, 32, 5);
     streaming("stream, postgresql instance A:", a, 32, 5);
   }
+  big_room(cluster.create_database("bench_big_room"), 600, 10);
   return 0;
 }
