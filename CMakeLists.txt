@@ -14,6 +14,14 @@ option(ARABESQUE_TSAN "Build everything with ThreadSanitizer" OFF)
 option(ARABESQUE_FUZZ "Build the libFuzzer targets (needs clang)" OFF)
 option(ARABESQUE_BENCH "Build the Google Benchmark programs" ON)
 option(ARABESQUE_SERVER "Build the server and the arabesque program" ON)
+# Each target's sources compiled in batches of 8 (one translation unit per batch): the heavy
+# headers (Beast, Asio, nlohmann_json, tinygltf) are parsed and instantiated once per batch. The
+# Makefile's builds use it; a source edited recompiles its batch.
+option(ARABESQUE_UNITY "Compile each target's sources in batches (unity build)" OFF)
+if(ARABESQUE_UNITY)
+  set(CMAKE_UNITY_BUILD ON)
+  set(CMAKE_UNITY_BUILD_BATCH_SIZE 8)
+endif()
 
 add_compile_options(-Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-conversion)
 if(ARABESQUE_SANITIZE)
@@ -47,9 +55,18 @@ include(GoogleTest)
 # arabesque_test(NAME src... LIBS lib... [LABELS l...] [PROPERTIES p v...]): one GoogleTest
 # executable, registered with ctest (PROPERTIES: more ctest properties of its tests).
 # Tests run with the repository root as working directory so they can read scores/ and proto/.
+# Every test shares one precompiled header (GoogleTest, nlohmann_json, GLM, the standard
+# containers), parsed once per build instead of once per test; a test whose flags made GCC
+# refuse it would compile from the headers as usual.
+add_library(arabesque_test_pch OBJECT tests/pch.cpp)
+target_link_libraries(arabesque_test_pch PRIVATE GTest::gtest nlohmann_json::nlohmann_json glm::glm)
+target_precompile_headers(arabesque_test_pch PRIVATE
+  <gtest/gtest.h> <nlohmann/json.hpp> <glm/glm.hpp> <glm/gtc/quaternion.hpp>
+  <algorithm> <array> <chrono> <cmath> <map> <memory> <optional> <string> <vector>)
 function(arabesque_test name)
   cmake_parse_arguments(T "" "" "LIBS;LABELS;PROPERTIES" ${ARGN})
   add_executable(${name} ${T_UNPARSED_ARGUMENTS})
+  target_precompile_headers(${name} REUSE_FROM arabesque_test_pch)
   target_link_libraries(${name} PRIVATE ${T_LIBS} GTest::gtest GTest::gtest_main GTest::gmock)
   gtest_discover_tests(${name} WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}
                        PROPERTIES LABELS "${T_LABELS}" ${T_PROPERTIES} DISCOVERY_TIMEOUT 60)

@@ -16,6 +16,11 @@ FUZZ_BUILD  ?= build-fuzz
 TSAN_BUILD  ?= build-tsan
 FUZZ_SECONDS ?= 600
 CMAKE_GEN   := -G Ninja
+# Debug information: line tables only (-g1) keep file:line in the sanitizers' stack traces, in
+# perf and in gdb's backtraces, and build about a quarter faster than -g; `make DEBUG_INFO=-g`
+# on a fresh build folder keeps variables for a debugger. ARABESQUE_UNITY: CMakeLists.txt.
+DEBUG_INFO  ?= -g1
+CMAKE_COMMON := $(CMAKE_GEN) -DARABESQUE_UNITY=ON
 
 .PHONY: all setup build asan tsan poses rehearsal music-drift test test-plain test-asan test-tsan test-blender fuzz fuzz-smoke bench bench-scaleout load run clean
 
@@ -25,14 +30,15 @@ setup:
 	@scripts/setup.sh
 
 $(BUILD)/build.ninja: CMakeLists.txt
-	cmake -S . -B $(BUILD) $(CMAKE_GEN) -DCMAKE_BUILD_TYPE=RelWithDebInfo
+	cmake -S . -B $(BUILD) $(CMAKE_COMMON) -DCMAKE_BUILD_TYPE=RelWithDebInfo \
+	  -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O2 $(DEBUG_INFO) -DNDEBUG"
 
 build: setup $(BUILD)/build.ninja
 	cmake --build $(BUILD) -j $(JOBS)
 
 $(ASAN_BUILD)/build.ninja: CMakeLists.txt
-	cmake -S . -B $(ASAN_BUILD) $(CMAKE_GEN) -DCMAKE_BUILD_TYPE=Debug -DARABESQUE_SANITIZE=ON \
-	  -DARABESQUE_BENCH=OFF
+	cmake -S . -B $(ASAN_BUILD) $(CMAKE_COMMON) -DCMAKE_BUILD_TYPE=Debug -DARABESQUE_SANITIZE=ON \
+	  -DARABESQUE_BENCH=OFF -DCMAKE_CXX_FLAGS_DEBUG="-O0 $(DEBUG_INFO)"
 
 # Everything under AddressSanitizer and UBSan, the service and its black-box tests included
 # (the tests start this build's own `arabesque serve`).
@@ -41,8 +47,8 @@ asan: setup $(ASAN_BUILD)/build.ninja
 
 # The service and its tests under ThreadSanitizer (only the server's targets are built).
 $(TSAN_BUILD)/build.ninja: CMakeLists.txt
-	cmake -S . -B $(TSAN_BUILD) $(CMAKE_GEN) -DCMAKE_BUILD_TYPE=RelWithDebInfo -DARABESQUE_TSAN=ON \
-	  -DARABESQUE_BENCH=OFF
+	cmake -S . -B $(TSAN_BUILD) $(CMAKE_COMMON) -DCMAKE_BUILD_TYPE=RelWithDebInfo -DARABESQUE_TSAN=ON \
+	  -DARABESQUE_BENCH=OFF -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O2 $(DEBUG_INFO) -DNDEBUG"
 
 TSAN_TARGETS := arabesque pg_fixture server_api_test server_tools_api_test server_ws_test server_hardening_test \
   server_store_test server_music_test server_music_store_test server_scaleout_test \
@@ -52,8 +58,9 @@ tsan: setup $(TSAN_BUILD)/build.ninja
 	cmake --build $(TSAN_BUILD) -j $(JOBS) --target $(TSAN_TARGETS)
 
 $(FUZZ_BUILD)/build.ninja: CMakeLists.txt
-	CXX=clang++ cmake -S . -B $(FUZZ_BUILD) $(CMAKE_GEN) -DCMAKE_BUILD_TYPE=RelWithDebInfo \
-	  -DARABESQUE_FUZZ=ON -DARABESQUE_BENCH=OFF -DARABESQUE_SERVER=OFF
+	CXX=clang++ cmake -S . -B $(FUZZ_BUILD) $(CMAKE_COMMON) -DCMAKE_BUILD_TYPE=RelWithDebInfo \
+	  -DARABESQUE_FUZZ=ON -DARABESQUE_BENCH=OFF -DARABESQUE_SERVER=OFF \
+	  -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O2 $(DEBUG_INFO) -DNDEBUG"
 
 fuzz-build: setup $(FUZZ_BUILD)/build.ninja
 	cmake --build $(FUZZ_BUILD) -j $(JOBS) --target fuzz_targets

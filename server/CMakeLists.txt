@@ -26,9 +26,9 @@ string(REGEX REPLACE "([0-9a-f][0-9a-f])" "0x\\1," ARABESQUE_OPENAPI_BYTES
 file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/openapi_json.cpp.in
      "// Generated from server/http/openapi.json by server/CMakeLists.txt.\n"
      "#include <string_view>\nnamespace server::http {\nnamespace {\n"
-     "constexpr char kBytes[] = {${ARABESQUE_OPENAPI_BYTES}};\n}\n"
+     "constexpr char kOpenApiBytes[] = {${ARABESQUE_OPENAPI_BYTES}};\n}\n"
      "extern const std::string_view kOpenApiJson;\n"
-     "const std::string_view kOpenApiJson(kBytes, sizeof kBytes);\n}\n")
+     "const std::string_view kOpenApiJson(kOpenApiBytes, sizeof kOpenApiBytes);\n}\n")
 configure_file(${CMAKE_CURRENT_BINARY_DIR}/openapi_json.cpp.in
                ${CMAKE_CURRENT_BINARY_DIR}/openapi_json.cpp COPYONLY)
 
@@ -42,9 +42,9 @@ string(REGEX REPLACE "([0-9a-f][0-9a-f])" "0x\\1," ARABESQUE_PROTO_JS_BYTES
 file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/proto_js.cpp.in
      "// Generated from proto/js/arabesque-proto.mjs by server/CMakeLists.txt.\n"
      "#include <string_view>\nnamespace server::http {\nnamespace {\n"
-     "constexpr char kBytes[] = {${ARABESQUE_PROTO_JS_BYTES}};\n}\n"
+     "constexpr char kProtoJsBytes[] = {${ARABESQUE_PROTO_JS_BYTES}};\n}\n"
      "extern const std::string_view kProtoJs;\n"
-     "const std::string_view kProtoJs(kBytes, sizeof kBytes);\n}\n")
+     "const std::string_view kProtoJs(kProtoJsBytes, sizeof kProtoJsBytes);\n}\n")
 configure_file(${CMAKE_CURRENT_BINARY_DIR}/proto_js.cpp.in
                ${CMAKE_CURRENT_BINARY_DIR}/proto_js.cpp COPYONLY)
 

@@ -7,6 +7,7 @@
 #include <glm/geometric.hpp>
 
 #include "engine/motion/build.hpp"
+#include "engine/motion/limbs.hpp"
 #include "engine/rules/math.hpp"
 
 namespace engine::motion::detail {
@@ -21,10 +22,7 @@ using curves::kDeg;
 
 namespace {
 
-constexpr std::size_t I(J j) { return skeleton::index(j); }
 const glm::vec3 kUp(0, 1, 0);
-constexpr std::array<J, 2> kUpperLeg{J::rightUpperLeg, J::leftUpperLeg};
-constexpr std::array<J, 2> kFoot{J::rightFoot, J::leftFoot};
 
 constexpr float kFullTravel = 0.15f;    // hand travel (m) from which the arm's amounts are full
 constexpr float kMinArmLength = 0.05f;  // shoulder-to-hand distance below which no detour

@@ -3,6 +3,7 @@
 #include <algorithm>
 
 #include "engine/motion/build.hpp"
+#include "engine/motion/limbs.hpp"
 
 namespace engine::motion::detail {
 
@@ -12,9 +13,6 @@ using Jump = TransitionInfo::Jump;
 
 namespace {
 
-constexpr std::size_t I(J j) { return skeleton::index(j); }
-constexpr std::array<J, 2> kFoot{J::rightFoot, J::leftFoot};
-constexpr std::array<J, 2> kToes{J::rightToes, J::leftToes};
 
 glm::vec3 floor_point(glm::vec3 p) { return glm::vec3(p.x, 0.0f, p.z); }
 

@@ -1,17 +1,13 @@
 // Heavy weight's dip: the deepest root dip mid-transition, up to Amounts::heavy_dip_m, that the
 // planted legs take with their knees and ankles within their limits (bisected).
 #include "engine/motion/build.hpp"
+#include "engine/motion/limbs.hpp"
 
 namespace engine::motion::detail {
 
 using skeleton::JointId;
 using J = JointId;
 using Jump = TransitionInfo::Jump;
-
-namespace {
-constexpr std::array<J, 2> kLowerLeg{J::rightLowerLeg, J::leftLowerLeg};
-constexpr std::array<J, 2> kFoot{J::rightFoot, J::leftFoot};
-}  // namespace
 
 float heavy_dip(const Rig& rig, const TrackView& t, const Segment& g) {
   if (g.jump != Jump::none || !(g.feet[0].floor || g.feet[1].floor)) return 0.0f;

@@ -5,6 +5,7 @@
 #include <glm/geometric.hpp>
 
 #include "engine/motion/build.hpp"
+#include "engine/motion/limbs.hpp"
 
 namespace engine::motion::detail {
 
@@ -14,7 +15,6 @@ using J = JointId;
 
 namespace {
 
-constexpr std::size_t I(J j) { return skeleton::index(j); }
 
 // Joints of each extremity's limb (score::Extremity order), for via points.
 std::array<J, 4> limb_of(score::Extremity e) {

@@ -5,6 +5,7 @@
 #include <cmath>
 
 #include "engine/motion/compiled.hpp"
+#include "engine/motion/limbs.hpp"
 #include "engine/rules/math.hpp"
 
 namespace engine::motion::detail {
@@ -18,13 +19,8 @@ using J = JointId;
 
 namespace {
 
-constexpr std::size_t I(J j) { return skeleton::index(j); }
 const glm::vec3 kUp(0, 1, 0);
 
-constexpr std::array<J, 2> kUpperLeg{J::rightUpperLeg, J::leftUpperLeg};
-constexpr std::array<J, 2> kLowerLeg{J::rightLowerLeg, J::leftLowerLeg};
-constexpr std::array<J, 2> kFoot{J::rightFoot, J::leftFoot};
-constexpr std::array<J, 2> kToes{J::rightToes, J::leftToes};
 
 }  // namespace
 

@@ -1,17 +1,13 @@
 // The body the sampler re-solves legs on: the skeleton, its limits, and per leg the knee's hinge
 // axis, the hip's twist axis and the two bone lengths.
 #include "engine/motion/compiled.hpp"
+#include "engine/motion/limbs.hpp"
 
 #include <glm/geometric.hpp>
 
 namespace engine::motion::detail {
 
 namespace {
-
-using J = skeleton::JointId;
-constexpr std::array<J, 2> kUpperLeg{J::rightUpperLeg, J::leftUpperLeg};
-constexpr std::array<J, 2> kLowerLeg{J::rightLowerLeg, J::leftLowerLeg};
-constexpr std::array<J, 2> kFoot{J::rightFoot, J::leftFoot};
 
 // The axis of a limit's rotation as it acts on the joint (a mirrored limit mirrors its axis).
 glm::vec3 acting_axis(const skeleton::JointLimit& l, glm::vec3 a) {

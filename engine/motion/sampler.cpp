@@ -3,6 +3,7 @@
 #include <algorithm>
 
 #include "engine/motion/compiled.hpp"
+#include "engine/motion/limbs.hpp"
 
 namespace engine::motion {
 
@@ -17,9 +18,8 @@ using Jump = TransitionInfo::Jump;
 
 namespace {
 
-constexpr std::size_t I(J j) { return skeleton::index(j); }
-
-constexpr std::array<J, 2> kUpperLeg{J::rightUpperLeg, J::leftUpperLeg};
+using detail::I;
+using detail::kUpperLeg;
 
 bool is_leg(std::size_t j) { return j >= I(J::leftUpperLeg) && j <= I(J::rightToes); }
 

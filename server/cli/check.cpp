@@ -7,7 +7,7 @@
 namespace server::cli {
 
 namespace {
-constexpr const char* kUsage =
+constexpr const char* kCheckUsage =
     "usage: arabesque check FILE...\n"
     "\n"
     "Validates BMN text scores. Every error is printed on stderr as\n"
@@ -18,12 +18,12 @@ constexpr const char* kUsage =
 int check(int argc, char** argv) {
   const Args a = parse(argc, argv, 2, {}, {"--quiet"});
   if (a.help) {
-    std::cout << kUsage;
+    std::cout << kCheckUsage;
     return 0;
   }
   if (!a.error.empty() || a.positional.empty()) {
     std::cerr << "arabesque check: " << (a.error.empty() ? "no score given" : a.error) << "\n"
-              << kUsage;
+              << kCheckUsage;
     return 2;
   }
   const bool quiet = a.options.count("--quiet") > 0;

@@ -12,7 +12,7 @@
 namespace server::cli {
 
 namespace {
-constexpr const char* kUsage =
+constexpr const char* kPoseUsage =
     "usage: arabesque pose FILE [--fps N] [--effort weight=W,time=T,space=S] [--turnout DEG]\n"
     "\n"
     "Prints the dancers' poses as JSON (format arabesque.pose/1) on stdout: the key poses, or\n"
@@ -65,7 +65,7 @@ int print_sampled(const engine::score::Score& s, const engine::motion::Motion& m
 int pose(int argc, char** argv) {
   const Args a = parse(argc, argv, 2, {"--fps", "--effort", "--turnout"});
   if (a.help) {
-    std::cout << kUsage;
+    std::cout << kPoseUsage;
     return 0;
   }
   std::string error = a.error;
@@ -80,7 +80,7 @@ int pose(int argc, char** argv) {
   if (error.empty() && a.options.count("--fps"))
     fps = number(a.options.at("--fps"), 1, 1000, error, "--fps");
   if (!error.empty()) {
-    std::cerr << "arabesque pose: " << error << "\n" << kUsage;
+    std::cerr << "arabesque pose: " << error << "\n" << kPoseUsage;
     return 2;
   }
 

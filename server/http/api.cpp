@@ -53,11 +53,6 @@ Response json_response(unsigned status, const Request& req, const json& j) {
   return make(status, req, j.dump(), "application/json");
 }
 
-Response problem_for(const Request& req, unsigned status, std::string_view title,
-                     std::string_view detail, std::string_view type = {}) {
-  return problem(status, title, detail, req.version(), req.keep_alive(), type);
-}
-
 bool iequals_prefix(std::string_view s, std::string_view prefix) {
   if (s.size() < prefix.size()) return false;
   for (std::size_t i = 0; i < prefix.size(); ++i) {
@@ -391,6 +386,17 @@ Response create_room(Service& s, const Request& req) {
 
 }  // namespace
 
+Response problem_for(const Request& req, unsigned status, std::string_view title,
+                     std::string_view detail, std::string_view type) {
+  return problem(status, title, detail, req.version(), req.keep_alive(), type);
+}
+
+std::string_view trim(std::string_view s) {
+  while (!s.empty() && (s.front() == ' ' || s.front() == '\t')) s.remove_prefix(1);
+  while (!s.empty() && (s.back() == ' ' || s.back() == '\t')) s.remove_suffix(1);
+  return s;
+}
+
 std::string_view problem_type(unsigned status) {
   switch (status) {
     case 400: return kProblemBadRequest;
@@ -475,12 +481,6 @@ std::string lower(std::string_view s) {
   for (char& c : out)
     if (c >= 'A' && c <= 'Z') c = static_cast<char>(c + 32);
   return out;
-}
-
-std::string_view trim(std::string_view s) {
-  while (!s.empty() && (s.front() == ' ' || s.front() == '\t')) s.remove_prefix(1);
-  while (!s.empty() && (s.back() == ' ' || s.back() == '\t')) s.remove_suffix(1);
-  return s;
 }
 
 // The host part of a Host value or authority: "[::1]:80" -> "::1", "Name:80" -> "name".

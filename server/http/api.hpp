@@ -73,6 +73,12 @@ std::string_view problem_type(unsigned status);
 // A problem+json response (RFC 9457). `type` problem_type(status) unless given.
 Response problem(unsigned status, std::string_view title, std::string_view detail,
                  unsigned version = 11, bool keep_alive = true, std::string_view type = {});
+// problem() in the HTTP version and keep-alive of the request it answers.
+Response problem_for(const Request& req, unsigned status, std::string_view title,
+                     std::string_view detail, std::string_view type = {});
+
+// `s` without leading and trailing spaces and tabs (header values, RFC 9110 OWS).
+std::string_view trim(std::string_view s);
 
 // The answer to everything but a WebSocket upgrade. `m` is match(req.method_string(),
 // req.target()), routed once by the caller.

@@ -17,11 +17,6 @@ namespace {
 
 using json = nlohmann::json;
 
-Response problem_for(const Request& req, unsigned status, std::string_view title,
-                     std::string_view detail, std::string_view type = {}) {
-  return problem(status, title, detail, req.version(), req.keep_alive(), type);
-}
-
 std::string hex(const std::array<std::uint8_t, 32>& d) {
   std::string out;
   char b[3];
@@ -33,12 +28,6 @@ std::string hex(const std::array<std::uint8_t, 32>& d) {
 }
 
 std::string etag_of(const storage::MusicMeta& m) { return "\"" + m.sha256 + "\""; }
-
-std::string_view trim(std::string_view s) {
-  while (!s.empty() && (s.front() == ' ' || s.front() == '\t')) s.remove_prefix(1);
-  while (!s.empty() && (s.back() == ' ' || s.back() == '\t')) s.remove_suffix(1);
-  return s;
-}
 
 // If-None-Match (RFC 9110 §13.1.2): "*" or a list of entity tags, compared weakly.
 bool none_match(std::string_view header, const std::string& etag) {
