@@ -103,13 +103,17 @@ void Room::tick() {
     h.frame_index = frame_index_;
     h.score_time = t;
     h.send_time_us = now_us();
-    auto buf =
-        std::make_shared<Buffer>(proto::frame_size(chosen.size(), engine::skeleton::kJointCount));
-    const auto r = proto::encode_frame(h, engine::skeleton::kJointCount, poses_, *buf);
+    // framed once for the wire: every member writes these same bytes
+    auto frame = std::make_shared<ws::WireFrame>(
+        ws::WireFrame::binary(proto::frame_size(chosen.size(), engine::skeleton::kJointCount)));
+    const auto r =
+        proto::encode_frame(h, engine::skeleton::kJointCount, poses_, frame->payload());
     if (r) {
-      std::shared_ptr<const Buffer> frame = std::move(buf);
-      for (const auto& m : members_)
-        if (auto p = m.peer.lock()) p->push_frame(frame);
+      const std::shared_ptr<const ws::WireFrame> shared = std::move(frame);
+      // the members were pruned above and none can go away during this loop (a peer is
+      // destroyed only when the last of its handlers on this thread is released, and
+      // push_frame releases none), so the raw pointers need no weak_ptr::lock per member
+      for (const auto& m : members_) m.key->push_frame(shared);
       discontinuity_ = false;
     }
   }

@@ -34,10 +34,9 @@
 #include "server/metrics.hpp"
 #include "server/rooms/clock.hpp"
 #include "server/scores/compiled.hpp"
+#include "server/ws/wire_frame.hpp"
 
 namespace server::rooms {
-
-using Buffer = std::vector<std::uint8_t>;
 
 // A member of a room. Every method is called on the room's shard, which is also the peer's.
 class Peer {
@@ -45,8 +44,9 @@ class Peer {
   virtual ~Peer() = default;
   // JSON text (hello, state, error): delivered in call order with the frames, never dropped.
   virtual void deliver_text(std::shared_ptr<const std::string> text) = 0;
-  // A binary frame: may replace an undelivered older frame (latest wins).
-  virtual void push_frame(const std::shared_ptr<const Buffer>& frame) = 0;
+  // A binary frame, already framed for the wire (the same bytes for every member): may replace
+  // an undelivered older frame (latest wins).
+  virtual void push_frame(const std::shared_ptr<const ws::WireFrame>& frame) = 0;
   // The room ends: close the socket with `code` (4100 room_closed, 1001 going away).
   virtual void close_from_room(std::uint16_t code, std::string reason) = 0;
 };
@@ -118,8 +118,8 @@ class Room : public std::enable_shared_from_this<Room> {
 
  private:
   struct Member {
-    std::weak_ptr<Peer> peer;
-    const Peer* key;
+    std::weak_ptr<Peer> peer;  // expired: pruned at the next tick
+    Peer* key;                 // the same peer; used by tick() after the pruning
   };
   void update_info();  // info_clients_ = members_.size()
   void schedule();

@@ -20,15 +20,15 @@ auto recycled(Handler&& h) {
   return net::bind_allocator(net::recycling_allocator<void>(), std::forward<Handler>(h));
 }
 
-bool discontinuous(const rooms::Buffer& b) {
-  return (proto::frame_flags(b) & proto::kFlagDiscontinuity) != 0;
+bool discontinuous(const WireFrame& f) {
+  return (proto::frame_flags(f.payload()) & proto::kFlagDiscontinuity) != 0;
 }
 
 // A copy of the shared frame with the discontinuity bit set, for one socket.
-std::shared_ptr<const rooms::Buffer> with_discontinuity(const rooms::Buffer& b) {
-  auto copy = std::make_shared<rooms::Buffer>(b);
-  proto::set_frame_flags(
-      *copy, static_cast<std::uint16_t>(proto::frame_flags(b) | proto::kFlagDiscontinuity));
+std::shared_ptr<const WireFrame> with_discontinuity(const WireFrame& f) {
+  auto copy = std::make_shared<WireFrame>(f);
+  proto::set_frame_flags(copy->payload(), static_cast<std::uint16_t>(proto::frame_flags(f.payload()) |
+                                                                     proto::kFlagDiscontinuity));
   return copy;
 }
 }  // namespace
@@ -44,6 +44,7 @@ Session::Session(net::ip::tcp::socket&& socket, Service& service, std::shared_pt
       refilled_(std::chrono::steady_clock::now()) {}
 
 Session::~Session() {
+  ws_.next_layer().set_listener(nullptr);
   if (accepted_) service_.metrics.sockets--;
   if (joined_) room_->leave(this);
   service_.metrics.queued_bytes -= static_cast<std::int64_t>(queued_bytes_);
@@ -52,13 +53,16 @@ Session::~Session() {
 
 void Session::run(beast::http::request<beast::http::string_body> req) {
   boost::system::error_code ignored;
-  ws_.next_layer().set_option(net::socket_base::send_buffer_size(kSendBufferBytes), ignored);
-  ws_.next_layer().set_option(net::ip::tcp::no_delay(true), ignored);
+  auto& socket = ws_.next_layer().socket();
+  socket.set_option(net::socket_base::send_buffer_size(kSendBufferBytes), ignored);
+  socket.set_option(net::ip::tcp::no_delay(true), ignored);
+  ws_.next_layer().set_listener(this);
   ws_.set_option(websocket::stream_base::timeout{kHandshakeTimeout, kIdleTimeout, true});
   ws_.set_option(websocket::stream_base::decorator(
       [](websocket::response_type& res) { res.set(beast::http::field::server, "arabesque/0.1"); }));
   ws_.read_message_max(proto::kMaxControlBytes);
   ws_.auto_fragment(false);
+  ws_.text(true);  // Beast writes only JSON; frames are written pre-framed
   ws_.async_accept(req, beast::bind_front_handler(&Session::on_accept, shared_from_this()));
 }
 
@@ -133,7 +137,7 @@ void Session::deliver_text(std::shared_ptr<const std::string> text) {
   enqueue(Item{std::move(text), nullptr});
 }
 
-void Session::push_frame(const std::shared_ptr<const rooms::Buffer>& frame) {
+void Session::push_frame(const std::shared_ptr<const WireFrame>& frame) {
   enqueue(Item{nullptr, frame});
 }
 
@@ -141,8 +145,12 @@ void Session::close_from_room(std::uint16_t code, std::string reason) {
   close_with(code, std::move(reason));
 }
 
+void Session::on_writable() { write_next(); }
+
 void Session::enqueue(Item item) {
   if (closing_ || !accepted_) return;
+  // after the peer's close, Beast is answering it: no data frame may follow
+  if (item.frame && !ws_.is_open()) return;
   // This socket's first frame, and a frame that replaces a waiting one that did not continue
   // its predecessor, do not continue what this client last received either.
   bool discontinuity = false;
@@ -150,13 +158,19 @@ void Session::enqueue(Item item) {
     discontinuity = true;
     sent_a_frame_ = true;
   }
-  // nothing waiting and nothing being written: write it now (the common case for a tablet
-  // that keeps up; the send-queue gauge is not touched)
-  if (!in_flight_ && queue_.empty()) {
+  // nothing of ours waiting or being written, and (for a frame) nothing of Beast's on the
+  // socket: write it now (the common case for a tablet that keeps up; the send-queue gauge is
+  // not touched)
+  const bool idle = !in_flight_ && queue_.empty();
+  if (idle && (item.text || ws_.next_layer().writable())) {
     if (discontinuity && !discontinuous(*item.frame)) item.frame = with_discontinuity(*item.frame);
-    return start_write(std::move(item));
+    start_write(std::move(item));
+    return;
   }
-  if (in_flight_ && std::chrono::steady_clock::now() - write_started_ > kWriteStall) {
+  const auto now = std::chrono::steady_clock::now();
+  if (idle) {
+    write_started_ = now;  // a frame waits behind Beast's own ping or pong
+  } else if (now - write_started_ > kWriteStall) {
     service_.metrics.too_slow_closes++;
     return close_with(static_cast<std::uint16_t>(proto::ErrorCode::too_slow),
                       "not reading fast enough");
@@ -185,33 +199,77 @@ void Session::enqueue(Item item) {
   queue_.push_back(std::move(item));
 }
 
-void Session::start_write(Item item) {
+bool Session::start_write(Item item) {
+  if (item.text) {
+    in_flight_ = std::move(item);
+    write_started_ = std::chrono::steady_clock::now();
+    ws_.async_write(net::buffer(*in_flight_->text),
+                    recycled(beast::bind_front_handler(&Session::on_write, shared_from_this())));
+    return false;
+  }
+  // the shared frame's bytes, straight to the socket (FrameStream: nothing else is on it)
+  FrameStream& stream = ws_.next_layer();
+  const auto bytes = item.frame->bytes();
+  beast::error_code ec;
+  const std::size_t n = stream.send_now(bytes, ec);
+  if (ec) {
+    fail(ec, "write");
+    boost::system::error_code ignored;
+    stream.socket().close(ignored);  // the read fails next and the session ends
+    return false;
+  }
+  if (n == bytes.size()) {
+    count_frame(item.frame->payload().size());
+    return true;
+  }
+  // the kernel took part of it (a tablet that lags): the rest asynchronously, Beast waits
   in_flight_ = std::move(item);
   write_started_ = std::chrono::steady_clock::now();
-  ws_.text(static_cast<bool>(in_flight_->text));
-  const net::const_buffer b =
-      in_flight_->text ? net::buffer(*in_flight_->text) : net::buffer(*in_flight_->frame);
-  ws_.async_write(b, recycled(beast::bind_front_handler(&Session::on_write, shared_from_this())));
+  stream.begin_rest();
+  net::async_write(stream.socket(), net::buffer(bytes.data() + n, bytes.size() - n),
+                   recycled(beast::bind_front_handler(&Session::on_rest_written,
+                                                      shared_from_this())));
+  return false;
 }
 
 void Session::write_next() {
-  if (in_flight_ || queue_.empty() || closing_) return;
-  Item next = std::move(queue_.front());
-  queue_.pop_front();
-  queued_bytes_ -= next.size();
-  service_.metrics.queued_bytes -= static_cast<std::int64_t>(next.size());
-  if (next.text) queued_text_ -= next.size();
-  start_write(std::move(next));
+  while (!in_flight_ && !queue_.empty() && !closing_) {
+    if (queue_.front().frame && (!ws_.next_layer().writable() || !ws_.is_open()))
+      return;  // behind Beast's own write: on_writable() comes back
+    Item next = std::move(queue_.front());
+    queue_.pop_front();
+    queued_bytes_ -= next.size();
+    service_.metrics.queued_bytes -= static_cast<std::int64_t>(next.size());
+    if (next.text) queued_text_ -= next.size();
+    if (!start_write(std::move(next))) return;
+  }
+}
+
+void Session::count_frame(std::size_t payload) {
+  ++unflushed_frames_;
+  unflushed_bytes_ += static_cast<std::int64_t>(payload);
+  if (unflushed_frames_ >= kMetricsBatch) flush_metrics();
 }
 
 void Session::on_write(beast::error_code ec, std::size_t bytes) {
   if (!ec) {
-    if (in_flight_->frame) ++unflushed_frames_;
-    unflushed_bytes_ += bytes;
-    if (unflushed_frames_ >= kMetricsBatch) flush_metrics();
+    unflushed_bytes_ += static_cast<std::int64_t>(bytes);
   }
   in_flight_.reset();
   if (ec) return fail(ec, "write");
+  write_next();
+}
+
+void Session::on_rest_written(beast::error_code ec, std::size_t) {
+  ws_.next_layer().end_rest();  // a write of Beast's that waited starts now
+  if (!ec) count_frame(in_flight_->frame->payload().size());
+  in_flight_.reset();
+  if (ec) {
+    fail(ec, "write");
+    boost::system::error_code ignored;
+    ws_.next_layer().socket().close(ignored);
+    return;
+  }
   write_next();
 }
 
@@ -243,8 +301,8 @@ void Session::close_with(std::uint16_t code, std::string reason) {
   close_timer_.async_wait([self = shared_from_this()](beast::error_code ec) {
     if (ec) return;  // cancelled: the close completed
     boost::system::error_code ignored;
-    self->ws_.next_layer().shutdown(net::socket_base::shutdown_both, ignored);
-    self->ws_.next_layer().close(ignored);
+    self->ws_.next_layer().socket().shutdown(net::socket_base::shutdown_both, ignored);
+    self->ws_.next_layer().socket().close(ignored);
   });
 }
 
