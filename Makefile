@@ -4,7 +4,8 @@
 #               + UBSan and ThreadSanitizer builds, the service's black-box tests included; a
 #               short fuzz run)
 # Other targets: build, asan, tsan, fuzz (long libFuzzer run), fuzz-smoke, bench, load (the
-# capacity run, ~25 min: tests/load/capacity.mjs), poses (every key pose of every bundled score and
+# capacity run, ~25 min: tests/load/capacity.mjs, then the floor run, ~9 min: tests/load/floor.mjs,
+# alone as load-floor), poses (every key pose of every bundled score and
 # of the canonical positions, tests/viewer/canonical/,
 # rendered from the front and the side into build/artifacts/poses, ~10 min), rehearsal (the page's
 # Chromium checks at all five tablet sizes), test-blender (optional), clean.
@@ -17,7 +18,7 @@ TSAN_BUILD  ?= build-tsan
 FUZZ_SECONDS ?= 600
 CMAKE_GEN   := -G Ninja
 
-.PHONY: all setup build asan tsan poses rehearsal music-drift test test-plain test-asan test-tsan test-blender fuzz fuzz-smoke bench bench-scaleout load run clean
+.PHONY: all setup build asan tsan poses rehearsal music-drift test test-plain test-asan test-tsan test-blender fuzz fuzz-smoke bench bench-scaleout load load-floor run clean
 
 all: build
 
@@ -106,9 +107,15 @@ bench: build
 bench-scaleout: build
 	$(BUILD)/tests/server/scaleout_propagation 200
 
-# The service's capacity against the Node peer under arabesque-load (README, "Benchmarks").
+# The service's capacity against the Node peer under arabesque-load, then its CPU per frame
+# against the machine's floor (tests/load/floor.mjs, ~9 min; alone: make load-floor) (README,
+# "Benchmarks").
 load: build
 	node tests/load/capacity.mjs --build $(BUILD)
+	node tests/load/floor.mjs --build $(BUILD)
+
+load-floor: build
+	node tests/load/floor.mjs --build $(BUILD)
 
 # Every key pose of every bundled score, from the audience and the side, in Chromium, each
 # picture checked (tests/viewer/poses.test.mjs); make test renders one pose per score.

@@ -13,6 +13,7 @@ APT_PACKAGES=(
   chromium                                          # the viewer's tests (driven by playwright-core)
   curl                                              # scripts and the deployment's health check
   libpq-dev                                         # PostgreSQL's client library (serve --store postgresql://)
+  liburing-dev                                      # io_uring: the batched fan-out floor of `make load` (tests/load/floor)
   postgresql-15                                     # initdb/pg_ctl for the tests' throwaway clusters
   haproxy                                           # the load balancer the scale-out tests put in front
 )

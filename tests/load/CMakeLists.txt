@@ -10,6 +10,18 @@ add_executable(arabesque-load main.cpp)
 target_link_libraries(arabesque-load PRIVATE load_figures proto Boost::headers Threads::Threads
                                              nlohmann_json::nlohmann_json)
 
+# arabesque-floor: the minimal fan-out the service is measured against (floor/floor.cpp); its
+# batched variant (--uring) needs liburing (Debian: liburing-dev).
+add_executable(arabesque-floor floor/floor.cpp)
+target_link_libraries(arabesque-floor PRIVATE Boost::headers nlohmann_json::nlohmann_json)
+find_library(LIBURING_LIBRARY uring)
+find_path(LIBURING_INCLUDE_DIR liburing.h)
+if(LIBURING_LIBRARY AND LIBURING_INCLUDE_DIR)
+  target_compile_definitions(arabesque-floor PRIVATE ARABESQUE_HAVE_LIBURING)
+  target_include_directories(arabesque-floor PRIVATE ${LIBURING_INCLUDE_DIR})
+  target_link_libraries(arabesque-floor PRIVATE ${LIBURING_LIBRARY})
+endif()
+
 arabesque_test(load_stats_test stats_test.cpp LIBS load_figures LABELS load)
 arabesque_test(load_proc_test proc_test.cpp LIBS load_figures LABELS load)
 

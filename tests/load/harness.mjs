@@ -65,6 +65,16 @@ export async function startPeer(framesFile) {
   return { pid: child.pid, port, url: `ws://127.0.0.1:${port}`, stop: () => stopChild(child) };
 }
 
+// arabesque-floor (tests/load/floor): the minimal fan-out of the same recorded frames; `uring`:
+// one io_uring submission per tick. Rejects when it cannot start (built without liburing).
+export async function startFloor(floorBin, framesFile, { uring = false } = {}) {
+  const child = spawn(floorBin, ['--frames', framesFile, '--port', '0', ...(uring ? ['--uring'] : [])],
+    { stdio: ['ignore', 'ignore', 'pipe'] });
+  children.add(child);
+  const port = await waitForPort(child, /listening on port (\d+)/, 'arabesque-floor');
+  return { pid: child.pid, port, url: `ws://127.0.0.1:${port}`, stop: () => stopChild(child) };
+}
+
 // Uploads a score file; resolves to its id.
 export async function uploadScore(serviceUrl, file) {
   const r = await fetch(`${serviceUrl}/api/scores`, {
