@@ -11,7 +11,8 @@
 // in a burst). Writes: one send() per socket per tick, or with --uring (built only with
 // liburing) one io_uring submission per tick holding every socket's send. A socket whose
 // previous frame is not yet fully written skips the tick (the rest is written first). Prints
-// "listening on port N" on stderr; exits 0 on SIGINT/SIGTERM.
+// "listening on port N" on stderr; exits 0 on SIGINT/SIGTERM, after printing the ticks it ran,
+// the timer periods that passed (more: ticks skipped by a stall of the host) and its slowest tick.
 #include <arpa/inet.h>
 #include <fcntl.h>
 #include <netinet/in.h>
