@@ -54,9 +54,18 @@ add_library(server_service STATIC
   storage/sqlite_store.cpp storage/music_sqlite.cpp storage/pg_common.cpp storage/pg_store.cpp
   storage/pg_rooms.cpp scale_out.cpp migrate.cpp rooms/state_codec.cpp
   scores/compiled.cpp scores/notation.cpp scores/volume.cpp rooms/room.cpp rooms/registry.cpp
-  http/api.cpp http/music_api.cpp http/audio_type.cpp http/listener.cpp http/session.cpp http/sha256.cpp ws/session.cpp ws/frame_stream.cpp ws/wire_frame.cpp
+  http/api.cpp http/music_api.cpp http/audio_type.cpp http/listener.cpp http/session.cpp http/sha256.cpp ws/session.cpp ws/frame_stream.cpp ws/wire_frame.cpp ws/send_batch.cpp
   ${CMAKE_CURRENT_BINARY_DIR}/openapi_json.cpp ${CMAKE_CURRENT_BINARY_DIR}/proto_js.cpp)
 target_include_directories(server_service PUBLIC ${PROJECT_SOURCE_DIR})
+# liburing (Debian: liburing-dev): the room ticks' batched frame sends (ws/send_batch.*);
+# without it every socket sends on its own.
+find_library(LIBURING_LIBRARY uring)
+find_path(LIBURING_INCLUDE_DIR liburing.h)
+if(LIBURING_LIBRARY AND LIBURING_INCLUDE_DIR)
+  set_source_files_properties(ws/send_batch.cpp PROPERTIES COMPILE_DEFINITIONS ARABESQUE_HAVE_LIBURING)
+  target_include_directories(server_service PRIVATE ${LIBURING_INCLUDE_DIR})
+  target_link_libraries(server_service PRIVATE ${LIBURING_LIBRARY})
+endif()
 set_source_files_properties(metrics.cpp PROPERTIES COMPILE_DEFINITIONS
   "ARABESQUE_VERSION=\"${PROJECT_VERSION}\";ARABESQUE_BUILD_TYPE=\"${CMAKE_BUILD_TYPE}\"")
 target_compile_definitions(server_service PRIVATE ARABESQUE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -29,6 +29,7 @@
 #include "server/storage/pg_rooms.hpp"
 #include "server/storage/pg_store.hpp"
 #include "server/storage/sqlite_store.hpp"
+#include "server/ws/send_batch.hpp"
 
 namespace server {
 
@@ -141,6 +142,7 @@ int serve(int argc, char** argv, int first) {
   }
   const std::string shown =
       ep.address().is_v6() ? "[" + ep.address().to_string() + "]" : ep.address().to_string();
+  std::cerr << "arabesque serve: room frames written with " << ws::SendBatch::mode() << std::endl;
   std::cerr << "arabesque serve: listening on http://" << shown << ":" << ep.port() << " (data "
             << (config.store.empty() ? config.data_dir : service.store->where()) << ", " << scores_stored
             << (scores_stored == 1 ? " score" : " scores")

@@ -4,6 +4,8 @@
 
 #include <algorithm>
 
+#include "server/ws/send_batch.hpp"
+
 namespace server::rooms {
 
 namespace net = boost::asio;
@@ -113,7 +115,12 @@ void Room::tick() {
       // the members were pruned above and none can go away during this loop (a peer is
       // destroyed only when the last of its handlers on this thread is released, and
       // push_frame releases none), so the raw pointers need no weak_ptr::lock per member
+      // the sockets' sends of this tick go to the kernel together (one io_uring submission,
+      // where allowed: server/ws/send_batch.hpp), before this handler returns
+      auto& batch = ws::SendBatch::local();
+      batch.begin();
       for (const auto& m : members_) m.key->push_frame(shared);
+      batch.flush();
       discontinuity_ = false;
     }
   }

@@ -4,6 +4,7 @@
 #include <boost/asio/post.hpp>
 #include <boost/asio/recycling_allocator.hpp>
 
+#include <cerrno>
 #include <iostream>
 
 namespace server::ws {
@@ -138,6 +139,18 @@ void Session::deliver_text(std::shared_ptr<const std::string> text) {
 }
 
 void Session::push_frame(const std::shared_ptr<const WireFrame>& frame) {
+  // the common case without an Item (no shared_ptr copy): a socket that has had its first frame,
+  // with nothing waiting, sends now (or in the tick's batch, which needs the Item in flight)
+  if (sent_a_frame_ && !closing_ && !in_flight_ && queue_.empty() &&
+      !SendBatch::local().collecting() && ws_.next_layer().writable() && ws_.is_open()) {
+    const auto bytes = frame->bytes();
+    beast::error_code ec;
+    const std::size_t n = ws_.next_layer().send_now(bytes, ec);
+    if (!ec && n == bytes.size()) return count_frame(frame->payload().size());
+    in_flight_ = Item{nullptr, frame};
+    ws_.next_layer().begin_rest();
+    return frame_sent(ec ? -static_cast<long>(ec.value()) : static_cast<long>(n));
+  }
   enqueue(Item{nullptr, frame});
 }
 
@@ -209,27 +222,52 @@ bool Session::start_write(Item item) {
   }
   // the shared frame's bytes, straight to the socket (FrameStream: nothing else is on it)
   FrameStream& stream = ws_.next_layer();
+  SendBatch& batch = SendBatch::local();
+  if (batch.collecting()) {  // inside a room's tick: in this tick's submission (on_sent)
+    in_flight_ = std::move(item);
+    stream.begin_rest();
+    batch.add(this, stream.socket().native_handle(), in_flight_->frame->bytes());
+    return false;
+  }
   const auto bytes = item.frame->bytes();
   beast::error_code ec;
   const std::size_t n = stream.send_now(bytes, ec);
-  if (ec) {
-    fail(ec, "write");
-    boost::system::error_code ignored;
-    stream.socket().close(ignored);  // the read fails next and the session ends
-    return false;
-  }
-  if (n == bytes.size()) {
+  if (!ec && n == bytes.size()) {
     count_frame(item.frame->payload().size());
     return true;
   }
-  // the kernel took part of it (a tablet that lags): the rest asynchronously, Beast waits
   in_flight_ = std::move(item);
-  write_started_ = std::chrono::steady_clock::now();
   stream.begin_rest();
+  frame_sent(ec ? -static_cast<long>(ec.value()) : static_cast<long>(n));
+  return false;
+}
+
+void Session::on_sent(long result) { frame_sent(result); }
+
+void Session::frame_sent(long result) {
+  FrameStream& stream = ws_.next_layer();
+  const auto bytes = in_flight_->frame->bytes();
+  if (result == static_cast<long>(bytes.size())) {
+    stream.end_rest();
+    count_frame(in_flight_->frame->payload().size());
+    in_flight_.reset();
+    return write_next();
+  }
+  if (result == -EAGAIN || result == -EWOULDBLOCK) result = 0;
+  if (result < 0) {
+    stream.end_rest();
+    in_flight_.reset();
+    fail(beast::error_code(static_cast<int>(-result), boost::system::system_category()), "write");
+    boost::system::error_code ignored;
+    stream.socket().close(ignored);  // the read fails next and the session ends
+    return;
+  }
+  // the kernel took part of it (a tablet that lags): the rest asynchronously, Beast waits
+  write_started_ = std::chrono::steady_clock::now();
+  const auto n = static_cast<std::size_t>(result);
   net::async_write(stream.socket(), net::buffer(bytes.data() + n, bytes.size() - n),
                    recycled(beast::bind_front_handler(&Session::on_rest_written,
                                                       shared_from_this())));
-  return false;
 }
 
 void Session::write_next() {

@@ -43,6 +43,7 @@
 #include "server/rooms/room.hpp"
 #include "server/service.hpp"
 #include "server/ws/frame_stream.hpp"
+#include "server/ws/send_batch.hpp"
 
 namespace server::ws {
 
@@ -58,6 +59,7 @@ inline constexpr std::int64_t kMetricsBatch = 32;   // frames per flush of the s
 
 class Session : public rooms::Peer,
                 public FrameStream::Listener,
+                public SendBatch::Client,
                 public std::enable_shared_from_this<Session> {
  public:
   Session(boost::asio::ip::tcp::socket&& socket, Service& service,
@@ -70,7 +72,8 @@ class Session : public rooms::Peer,
   void deliver_text(std::shared_ptr<const std::string> text) override;
   void push_frame(const std::shared_ptr<const WireFrame>& frame) override;
   void close_from_room(std::uint16_t code, std::string reason) override;
-  void on_writable() override;  // FrameStream::Listener
+  void on_writable() override;         // FrameStream::Listener
+  void on_sent(long result) override;  // SendBatch::Client: this tick's frame, batched
 
  private:
   struct Item {
@@ -90,6 +93,9 @@ class Session : public rooms::Peer,
   void on_write(boost::beast::error_code ec, std::size_t bytes);       // a text, by Beast
   void on_rest_written(boost::beast::error_code ec, std::size_t bytes);  // a frame's rest
   void count_frame(std::size_t payload);
+  // what the kernel took of the frame in flight (a send() or the tick's batch): done, the rest
+  // asynchronously, or the socket fails
+  void frame_sent(long result);
   void flush_metrics();
   void close_with(std::uint16_t code, std::string reason);
   void fail(boost::beast::error_code ec, const char* what);

@@ -13,7 +13,9 @@
 #include <gtest/gtest.h>
 
 #include <chrono>
+#include <cstdlib>
 #include <cstring>
+#include <iostream>
 #include <map>
 #include <optional>
 #include <string>
@@ -156,14 +158,31 @@ proto::FrameView frame_of(const WireMessage& m) {
   return r.frame;
 }
 
-class Wire : public ::testing::Test {
+// Both write paths (server/ws/send_batch.hpp): the tick's sends in one io_uring submission
+// where the service may use io_uring, and one send() per socket (ARABESQUE_IO_URING=0).
+class Wire : public ::testing::TestWithParam<const char*> {
  protected:
   TempDir data;
   std::unique_ptr<ServerProcess> server;
-  void SetUp() override { server = std::make_unique<ServerProcess>(data.path()); }
+  void SetUp() override {
+    ::setenv("ARABESQUE_IO_URING", GetParam(), 1);
+    server = std::make_unique<ServerProcess>(data.path());
+    ::unsetenv("ARABESQUE_IO_URING");
+    const std::string log = server->log();
+    const auto at = log.find("room frames written with ");
+    ASSERT_NE(at, std::string::npos) << log;
+    const std::string mode = log.substr(at, log.find('\n', at) - at);
+    if (std::string(GetParam()) == "0")
+      EXPECT_NE(mode.find("send() per socket (ARABESQUE_IO_URING=0)"), std::string::npos) << mode;
+    else
+      std::cout << mode << "\n";  // io_uring, or why not (built without liburing, refused)
+  }
 };
 
-TEST_F(Wire, EveryMemberGetsTheSameValidUnmaskedBinaryFrameOfEachTick) {
+INSTANTIATE_TEST_SUITE_P(WritePaths, Wire, ::testing::Values("1", "0"),
+                         [](const auto& info) { return std::string(info.param) == "1" ? "batched" : "send"; });
+
+TEST_P(Wire, EveryMemberGetsTheSameValidUnmaskedBinaryFrameOfEachTick) {
   const Room r = make_room(server->port(), 60);
   RawWs conductor(server->port(), "/ws/rooms/" + r.room + "?role=conductor");
   RawWs a(server->port(), "/ws/rooms/" + r.room);
@@ -208,7 +227,7 @@ TEST_F(Wire, EveryMemberGetsTheSameValidUnmaskedBinaryFrameOfEachTick) {
   EXPECT_GE(compared, 40u) << "frames of the same ticks on three sockets";
 }
 
-TEST_F(Wire, AStateSentBetweenTwoFramesArrivesBetweenThemAndPongsNeverSplitAFrame) {
+TEST_P(Wire, AStateSentBetweenTwoFramesArrivesBetweenThemAndPongsNeverSplitAFrame) {
   const Room r = make_room(server->port(), 100);
   RawWs conductor(server->port(), "/ws/rooms/" + r.room + "?role=conductor");
   RawWs viewer(server->port(), "/ws/rooms/" + r.room);
@@ -278,7 +297,7 @@ TEST_F(Wire, AStateSentBetweenTwoFramesArrivesBetweenThemAndPongsNeverSplitAFram
 // A socket whose reader stops: the kernel takes part of a frame, and the pongs Beast owes for
 // the pings sent meanwhile wait for the rest of it. Every byte read afterwards still parses as
 // whole frames, and the pongs arrive.
-TEST_F(Wire, APongOwedWhileAFrameIsHalfWrittenWaitsForItsRest) {
+TEST_P(Wire, APongOwedWhileAFrameIsHalfWrittenWaitsForItsRest) {
   const Room r = make_room(server->port(), 120);
   RawWs conductor(server->port(), "/ws/rooms/" + r.room + "?role=conductor");
   RawWs slow(server->port(), "/ws/rooms/" + r.room, 2048);
