@@ -91,7 +91,9 @@ async function measure(variant, viewers) {
   return { variant: variant.name, viewers, load: loadavg(),
     cpu_us_per_frame: rep.server.cpu_cores * 1e6 / frames,
     server_cores: rep.server.cpu_cores, generator_cores: rep.load_generator.cpu_cores,
-    fps: rep.fps_per_socket.mean, held: rep.verdict.held, report: rep };
+    fps: rep.fps_per_socket.mean, held: rep.verdict.held,
+    lost: (rep.sockets - rep.connected) + rep.failed + rep.closed_early,
+    rss_kib_per_socket: rep.server.rss_kib_per_socket, report: rep };
 }
 
 for (const viewers of levels)
@@ -125,4 +127,11 @@ const ratio = (a, b) => levels.map((n) => `${fmt(us(a, n) / us(b, n))}×`).join(
 lines.push(`| service / one-send() floor | ${ratio(svc, variants[0].name)} |`);
 if (uring) lines.push(`| service / io_uring floor | ${ratio(svc, variants[1].name)} |`);
 lines.push(`| Node peer / service | ${ratio('Node ws peer', svc)} |`);
+lines.push(`| service: resident memory per socket | ${levels.map((n) => `${median(results.runs
+  .filter((r) => r.variant === svc && r.viewers === n).map((r) => r.rss_kib_per_socket)).toFixed(1)} KiB`)
+  .join(' | ')} |`);
+lines.push('');
+const lost = results.runs.filter((r) => r.lost > 0);
+lines.push(lost.length === 0 ? 'Connections lost (not connected, failed or closed early): none.'
+  : `Connections lost: ${lost.map((r) => `${r.variant} at ${r.viewers}: ${r.lost}`).join('; ')}.`);
 console.log(lines.join('\n'));
