@@ -131,6 +131,13 @@ void SendBatch::submit() {
   for (unsigned i = 0; i < n; ++i)
     if (!done[i]) clients[i]->on_sent(r < 0 ? r : -EIO);
   clients.clear();
+  if (r < 0 || static_cast<unsigned>(r) < n || seen < n) {
+    // the ring refused or lost part of a submission: nothing of it may be sent later (a socket
+    // may close and its descriptor be reused), so this thread sends on its own from now on
+    io_uring_queue_exit(&ring_->ring);
+    delete ring_;
+    ring_ = nullptr;
+  }
 #endif
 }
 

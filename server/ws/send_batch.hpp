@@ -13,6 +13,8 @@
 //  - Off where io_uring is refused: built without liburing, io_uring_setup refused by the kernel
 //    or a seccomp policy, or ARABESQUE_IO_URING=0 in the environment. Then collecting() is false
 //    and the sockets send() at once (server/ws/session.cpp). mode() says which, for the log.
+//    A thread whose ring fails a submission (an error, fewer sends submitted or completed than
+//    given) reports those sends as failed, discards the ring and sends on its own from then on.
 #pragma once
 
 #include <cstdint>
