@@ -45,7 +45,7 @@ $(TSAN_BUILD)/build.ninja: CMakeLists.txt
 	cmake -S . -B $(TSAN_BUILD) $(CMAKE_GEN) -DCMAKE_BUILD_TYPE=RelWithDebInfo -DARABESQUE_TSAN=ON \
 	  -DARABESQUE_BENCH=OFF
 
-TSAN_TARGETS := arabesque pg_fixture server_api_test server_tools_api_test server_ws_test server_hardening_test \
+TSAN_TARGETS := arabesque pg_fixture server_api_test server_tools_api_test server_ws_test server_ws_wire_test server_hardening_test \
   server_store_test server_music_test server_music_store_test server_scaleout_test \
   server_io_pool_test
 
