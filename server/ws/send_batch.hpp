@@ -1,9 +1,9 @@
 // The frame sends of one room tick in one kernel submission (README, issue 18 §2): one per room
 // tick (at most kMaxClientsPerRoom sends), not one per shard and tick, so that nothing waits in
-// the batch beyond the handler that filled it. While
-// Room::tick hands its frame to the members (between begin() and flush()), a socket that would
-// send() its frame at once adds the send here instead; flush() submits every send of the tick
-// with one io_uring_enter and hands each socket its result.
+// the batch beyond the handler that filled it. While Room::tick hands its frame to the members
+// (between begin() and flush()), a socket that would send() its frame at once adds the send here
+// instead; flush() submits every send of the tick with one io_uring_enter and hands each socket
+// its result.
 //
 // Contract:
 //  - One batch per thread (local()); begin(), add() and flush() on that thread, flush() before
