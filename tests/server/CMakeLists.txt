@@ -56,6 +56,7 @@ arabesque_test(server_hardening_test http/hardening_test.cpp LIBS server_test_su
 arabesque_test(server_tools_api_test http/tools_api_test.cpp LIBS server_test_support server_service LABELS server)
 arabesque_test(server_ws_test ws/session_test.cpp LIBS server_test_support server_service LABELS server)
 arabesque_test(server_ws_wire_test ws/wire_test.cpp LIBS server_test_support server_service LABELS server)
+arabesque_test(server_wire_frame_test ws/wire_frame_test.cpp LIBS server_service LABELS server)
 arabesque_test(server_scaleout_test scaleout/instances_test.cpp
                LIBS server_test_support server_service LABELS "server;postgresql"
                PROPERTIES ${PG_TEST_PROPERTIES})
