@@ -4,7 +4,8 @@
 #               + UBSan and ThreadSanitizer builds, the service's black-box tests included; a
 #               short fuzz run)
 # Other targets: build, asan, tsan, fuzz (long libFuzzer run), fuzz-smoke, bench, load (the
-# capacity run, ~25 min: tests/load/capacity.mjs), poses (every key pose of every bundled score and
+# capacity run, ~25 min: tests/load/capacity.mjs, then the floor run, ~9 min: tests/load/floor.mjs,
+# alone as load-floor), poses (every key pose of every bundled score and
 # of the canonical positions, tests/viewer/canonical/,
 # rendered from the front and the side into build/artifacts/poses, ~10 min), rehearsal (the page's
 # Chromium checks at all five tablet sizes), test-blender (optional), clean.
@@ -22,7 +23,7 @@ CMAKE_GEN   := -G Ninja
 DEBUG_INFO  ?= -g1
 CMAKE_COMMON := $(CMAKE_GEN) -DARABESQUE_UNITY=ON
 
-.PHONY: all setup build asan tsan poses rehearsal music-drift test test-plain test-asan test-tsan test-blender fuzz fuzz-smoke bench bench-scaleout load run clean
+.PHONY: all setup build asan tsan poses rehearsal music-drift test test-plain test-asan test-tsan test-blender fuzz fuzz-smoke bench bench-scaleout load load-floor run clean
 
 all: build
 
@@ -50,7 +51,7 @@ $(TSAN_BUILD)/build.ninja: CMakeLists.txt
 	cmake -S . -B $(TSAN_BUILD) $(CMAKE_COMMON) -DCMAKE_BUILD_TYPE=RelWithDebInfo -DARABESQUE_TSAN=ON \
 	  -DARABESQUE_BENCH=OFF -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O2 $(DEBUG_INFO) -DNDEBUG"
 
-TSAN_TARGETS := arabesque pg_fixture server_api_test server_tools_api_test server_ws_test server_hardening_test \
+TSAN_TARGETS := arabesque pg_fixture server_api_test server_tools_api_test server_ws_test server_ws_wire_test server_hardening_test \
   server_store_test server_music_test server_music_store_test server_scaleout_test \
   server_io_pool_test
 
@@ -113,9 +114,15 @@ bench: build
 bench-scaleout: build
 	$(BUILD)/tests/server/scaleout_propagation 200
 
-# The service's capacity against the Node peer under arabesque-load (README, "Benchmarks").
+# The service's capacity against the Node peer under arabesque-load, then its CPU per frame
+# against the machine's floor (tests/load/floor.mjs, ~9 min; alone: make load-floor) (README,
+# "Benchmarks").
 load: build
 	node tests/load/capacity.mjs --build $(BUILD)
+	node tests/load/floor.mjs --build $(BUILD)
+
+load-floor: build
+	node tests/load/floor.mjs --build $(BUILD)
 
 # Every key pose of every bundled score, from the audience and the side, in Chromium, each
 # picture checked (tests/viewer/poses.test.mjs); make test renders one pose per score.
