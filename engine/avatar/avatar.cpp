@@ -176,10 +176,19 @@ using BoundaryFn = std::function<float(float theta)>;
 struct Builder {
   Mesh mesh;
   std::vector<Weights> w;  // full weights per vertex, reduced to 4 at the end
+  // Per vertex, the part-local texture coordinate: around the part as a fraction of the turn
+  // (0..1) and along it in metres. finish() places each part's rectangle in the atlas.
+  std::vector<glm::vec2> local_uv;
+  // The parts' sizes in metres (largest ring perimeter x length), in build order.
+  std::vector<glm::vec2> part_size;
+  std::vector<std::uint32_t> part_first;  // first vertex of each part
+  // Seam vertex pairs (same position, u = 0 and u = 1): their normals are shared.
+  std::vector<std::pair<std::uint32_t, std::uint32_t>> seams;
 
-  std::uint32_t vertex(glm::vec3 p, const Weights& wt) {
+  std::uint32_t vertex(glm::vec3 p, const Weights& wt, glm::vec2 uv) {
     mesh.positions.push_back(p);
     w.push_back(wt);
+    local_uv.push_back(uv);
     return static_cast<std::uint32_t>(mesh.positions.size() - 1);
   }
   void tri(Material m, std::uint32_t a, std::uint32_t b, std::uint32_t c) {
@@ -274,10 +283,22 @@ void tube(Builder& b, const TubeSpec& t) {
     }
   }
 
+  // Texture coordinates: each ring's distance along the part from the first ring's centre
+  // (cap offsets included), and the turn around it; column `segs` repeats column 0 (the seam)
+  // with u = 1.
+  std::vector<float> along(nr, 0.0f);
+  for (std::size_t r = 1; r < nr; ++r) {
+    auto centre = [&](std::size_t q) {
+      return t.chain->at(rings[q].s) + t.chain->tangent(rings[q].s) * rings[q].along;
+    };
+    along[r] = along[r - 1] + glm::length(centre(r) - centre(r - 1));
+  }
+  const int cols = segs + 1;
   const auto first = static_cast<std::uint32_t>(b.mesh.positions.size());
   std::vector<glm::vec3> centres(nr), tangents(nr);
   for (std::size_t r = 0; r < nr; ++r) {
-    for (int k = 0; k < segs; ++k) {
+    for (int kc = 0; kc < cols; ++kc) {
+      const int k = kc % segs;
       const float x_s = vs[r * segs + k];
       const Section sec = sample(t.sections, x_s);
       const Frame f = frame(x_s);
@@ -299,12 +320,26 @@ void tube(Builder& b, const TubeSpec& t) {
       const VertexInfo info{
           p, x_s, xs * ru + sec.du, y * rv + sec.dv, semantic_theta(static_cast<float>(k)), false};
       const Weights ring_w = t.chain->weights(x_s);
-      b.vertex(p, t.weight ? t.weight(info, ring_w) : ring_w);
+      const float v_along = along[r] + (x_s - rings[r].s);  // a snapped vertex moves along
+      const std::uint32_t id =
+          b.vertex(p, t.weight ? t.weight(info, ring_w) : ring_w,
+                   glm::vec2(static_cast<float>(kc) / static_cast<float>(segs), v_along));
+      if (kc == segs) b.seams.emplace_back(id - static_cast<std::uint32_t>(segs), id);
     }
   }
+  // k in 0..segs: column segs is the seam copy of column 0.
   auto vid = [&](std::size_t ring, int k) {
-    return first + static_cast<std::uint32_t>(ring * segs + ((k % segs) + segs) % segs);
+    return first + static_cast<std::uint32_t>(ring * cols + k);
   };
+  float perimeter = 0.0f;
+  for (std::size_t r = 0; r < nr; ++r) {
+    float sum = 0.0f;
+    for (int k = 0; k < segs; ++k)
+      sum += glm::length(b.mesh.positions[vid(r, k + 1)] - b.mesh.positions[vid(r, k)]);
+    perimeter = std::max(perimeter, sum);
+  }
+  b.part_first.push_back(first);
+  b.part_size.emplace_back(perimeter, along.back());
   auto info_of = [&](std::initializer_list<std::pair<std::size_t, int>> corners) {
     glm::vec3 p(0.0f);
     float sum_s = 0.0f, sum_k = 0.0f;
@@ -351,7 +386,9 @@ void tube(Builder& b, const TubeSpec& t) {
     const float ps = rings[r].s;
     const Weights pw = t.chain->weights(ps);
     const VertexInfo pinfo{pole, ps, 0.0f, 0.0f, 0.0f, false};
-    const std::uint32_t pi = b.vertex(pole, t.weight ? t.weight(pinfo, pw) : pw);
+    const float pole_v = end == 0 ? -pole_step : along.back() + pole_step;
+    const std::uint32_t pi =
+        b.vertex(pole, t.weight ? t.weight(pinfo, pw) : pw, glm::vec2(0.5f, pole_v));
     for (int k = 0; k < segs; ++k) {
       const VertexInfo mi = info_of({{r, k}, {r, k + 1}});
       if (end == 0) {
@@ -932,6 +969,70 @@ struct Body {
     tube(b, t);
   }
 
+  // Places every part's rectangle (its perimeter x its length, caps included, at one scale for
+  // all parts, so a texture has the same density everywhere) in the unit square by shelf
+  // packing, tallest first, with a gap of kAtlasGap between rectangles, and maps the part-local
+  // coordinates into it (v grows from the part's start to its end).
+  void atlas(Mesh& m) const {
+    const std::size_t n = b.part_size.size();
+    float area = 0.0f, widest = 0.0f;
+    for (glm::vec2 sz : b.part_size) {
+      area += sz.x * sz.y;
+      widest = std::max(widest, sz.x);
+    }
+    std::vector<std::size_t> order(n);
+    for (std::size_t i = 0; i < n; ++i) order[i] = i;
+    std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t c) {
+      return b.part_size[a].y > b.part_size[c].y;
+    });
+    // Shelves of width `row`, in metres; scaled to the unit square afterwards. The gap is
+    // given in metres, from the side of a first packing without gaps (1.5 x kAtlasGap of it,
+    // which stays at least kAtlasGap of the final side).
+    auto pack = [&](float row, float gap, std::vector<glm::vec2>& origin) {
+      float x = gap, y = gap, shelf = 0.0f, used_w = 0.0f;
+      origin.assign(n, glm::vec2(0.0f));
+      for (std::size_t i : order) {
+        const glm::vec2 sz = b.part_size[i];
+        if (x > gap && x + sz.x + gap > row) {
+          x = gap;
+          y += shelf + gap;
+          shelf = 0.0f;
+        }
+        origin[i] = glm::vec2(x, y);
+        x += sz.x + gap;
+        used_w = std::max(used_w, x);
+        shelf = std::max(shelf, sz.y);
+      }
+      return std::max(used_w, y + shelf + gap);  // side of the square that holds it all
+    };
+    std::vector<glm::vec2> origin;
+    const float row = std::max(widest, std::sqrt(area) * 1.15f);
+    const float first = pack(row, 0.0f, origin);
+    const float side = pack(row, first * kAtlasGap * 1.5f, origin);
+    const float scale = 1.0f / side;
+    m.uvs.resize(m.positions.size());
+    m.parts.clear();
+    for (std::size_t i = 0; i < n; ++i) {
+      const std::uint32_t lo = b.part_first[i];
+      const std::uint32_t hi = i + 1 < n ? b.part_first[i + 1]
+                                         : static_cast<std::uint32_t>(m.positions.size());
+      const glm::vec2 sz = b.part_size[i];
+      // the poles lie just beyond the rings: keep them inside the rectangle
+      float vmin = 0.0f, vmax = sz.y;
+      for (std::uint32_t v = lo; v < hi; ++v) {
+        vmin = std::min(vmin, b.local_uv[v].y);
+        vmax = std::max(vmax, b.local_uv[v].y);
+      }
+      const float len = vmax - vmin;
+      for (std::uint32_t v = lo; v < hi; ++v) {
+        const glm::vec2 l = b.local_uv[v];
+        const float along = len > 0.0f ? (l.y - vmin) / len * sz.y : 0.0f;
+        m.uvs[v] = (origin[i] + glm::vec2(l.x * sz.x, along)) * scale;
+      }
+      m.parts.push_back({lo, hi - lo, origin[i] * scale, (origin[i] + sz) * scale});
+    }
+  }
+
   Mesh finish() {
     Mesh& m = b.mesh;
     // Normals: area-weighted face normals, per part (parts share no vertices).
@@ -944,10 +1045,12 @@ struct Body {
         for (int c = 0; c < 3; ++c) m.normals[tris[i + c]] += n;
       }
     }
+    for (auto [a, c] : b.seams) m.normals[a] = m.normals[c] = m.normals[a] + m.normals[c];
     for (auto& n : m.normals) {
       const float len = glm::length(n);
       n = len > 1e-12f ? n / len : glm::vec3(0.0f, 1.0f, 0.0f);
     }
+    atlas(m);
     // Weights: the four largest, normalized so that they sum to exactly 1 in float.
     m.joints.resize(b.w.size());
     m.weights.resize(b.w.size());
@@ -1067,7 +1170,7 @@ tinygltf::Model build_model(const skeleton::Skeleton& s, const AvatarOptions& op
 
   // Vertex data.
   const std::size_t nv = mesh.positions.size();
-  std::vector<float> pos, nrm, wts;
+  std::vector<float> pos, nrm, wts, uv;
   pos.reserve(nv * 3);
   glm::vec3 lo(1e9f), hi(-1e9f);
   for (std::size_t v = 0; v < nv; ++v) {
@@ -1079,6 +1182,7 @@ tinygltf::Model build_model(const skeleton::Skeleton& s, const AvatarOptions& op
     nrm.insert(nrm.end(), {n.x, n.y, n.z});
     const glm::vec4 w = mesh.weights[v];
     wts.insert(wts.end(), {w.x, w.y, w.z, w.w});
+    uv.insert(uv.end(), {mesh.uvs[v].x, mesh.uvs[v].y});
   }
   std::vector<std::uint8_t> jts;
   jts.reserve(nv * 4);
@@ -1092,6 +1196,9 @@ tinygltf::Model build_model(const skeleton::Skeleton& s, const AvatarOptions& op
   const int nrm_acc =
       add_accessor(model, add_view(model, nrm.data(), nrm.size() * 4, TINYGLTF_TARGET_ARRAY_BUFFER),
                    TINYGLTF_COMPONENT_TYPE_FLOAT, TINYGLTF_TYPE_VEC3, nv);
+  const int uv_acc =
+      add_accessor(model, add_view(model, uv.data(), uv.size() * 4, TINYGLTF_TARGET_ARRAY_BUFFER),
+                   TINYGLTF_COMPONENT_TYPE_FLOAT, TINYGLTF_TYPE_VEC2, nv);
   const int jts_acc =
       add_accessor(model, add_view(model, jts.data(), jts.size(), TINYGLTF_TARGET_ARRAY_BUFFER),
                    TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE, TINYGLTF_TYPE_VEC4, nv);
@@ -1128,6 +1235,7 @@ tinygltf::Model build_model(const skeleton::Skeleton& s, const AvatarOptions& op
         TINYGLTF_TYPE_SCALAR, tris.size());
     prim.attributes["POSITION"] = pos_acc;
     prim.attributes["NORMAL"] = nrm_acc;
+    prim.attributes["TEXCOORD_0"] = uv_acc;
     prim.attributes["JOINTS_0"] = jts_acc;
     prim.attributes["WEIGHTS_0"] = wts_acc;
     prim.material = mats[m];

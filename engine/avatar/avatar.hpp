@@ -11,7 +11,9 @@
 // the default dancer's scaled by the skeleton's height. Materials are plain metallic-roughness
 // PBR: skin, leotard, tights, pointe shoes, hair (also the eyes and brows), lips. The leotard's leg
 // line is cut on the thigh's own surface, so that it moves with the thigh and nothing of the leg
-// shows through the leotard. No textures, no downloaded assets.
+// shows through the leotard. No textures, no downloaded assets; the mesh has texture coordinates
+// (Mesh::uvs, TEXCOORD_0: a cylindrical map per body part in one atlas) so that a costume texture
+// can be applied.
 //
 // Model layout (a contract for exporters that add animations):
 //   nodes[i] for i < kJointCount is joint JointId(i), named with its VRM name, child of its
@@ -33,6 +35,7 @@
 #include <vector>
 
 #include <tiny_gltf.h>
+#include <glm/vec2.hpp>
 #include <glm/vec3.hpp>
 #include <glm/vec4.hpp>
 
@@ -44,6 +47,9 @@ inline constexpr int kMeshNode = static_cast<int>(skeleton::kJointCount);
 
 enum class Material : std::uint8_t { skin, leotard, tights, shoes, hair, lips };
 inline constexpr std::size_t kMaterialCount = 6;
+// The gap between two parts' rectangles in the texture atlas (Mesh::uvs), in texture units:
+// four texels of a 1024-pixel texture, so mipmaps do not bleed one part into another.
+inline constexpr float kAtlasGap = 4.0f / 1024.0f;
 
 struct AvatarOptions {
   std::string name = "Arabesque dancer";
@@ -68,6 +74,20 @@ struct Mesh {
   // unused slots have weight 0 and joint 0.
   std::vector<std::array<std::uint8_t, 4>> joints;
   std::vector<glm::vec4> weights;
+  // Texture coordinates (glTF TEXCOORD_0: origin at the image's top left, v downward), all in
+  // [0, 1]: every body part (one swept tube: the torso, the neck, the head, each eye, brow, the
+  // bun, each upper arm, forearm, palm, phalanx, leg and foot) has its own rectangle of the
+  // atlas (`parts`), mapped cylindrically: u goes once around the part (a seam where the
+  // column at u = 0 is repeated at u = 1), v along it from its start (nearest the hips or, for
+  // the head's parts, its lower end) to its end, caps included. Every rectangle is the part's
+  // largest perimeter by its length at one scale, so a fabric texture has the same density
+  // on every part; rectangles do not overlap and are kAtlasGap apart.
+  std::vector<glm::vec2> uvs;
+  struct Part {
+    std::uint32_t first_vertex = 0, vertex_count = 0;
+    glm::vec2 uv_min{0.0f}, uv_max{0.0f};  // the part's rectangle in the atlas
+  };
+  std::vector<Part> parts;  // in build order
   // Triangles (three vertex indices each, counter-clockwise seen from outside) per Material.
   std::array<std::vector<std::uint32_t>, kMaterialCount> triangles;
 

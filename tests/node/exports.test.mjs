@@ -260,3 +260,30 @@ test('a one-dancer export loads as a VRM 1.0 with its humanoid and licence', asy
   const duet = await parseGlb(exportFile('duet-vrm.glb'), true);
   assert.equal(duet.userData.vrm ?? null, null);
 });
+
+// Issue 16, item 5: the mesh has texture coordinates, so a costume texture can be applied to the
+// exported dancers and to the bare avatar.
+test('every skinned mesh carries texture coordinates in [0, 1]', async () => {
+  const avatarFile = path.join(work, 'avatar.glb');
+  execFileSync(bin, ['avatar', '-o', avatarFile], { stdio: ['ignore', 'ignore', 'pipe'] });
+  const avatar = await parseGlb(readFileSync(avatarFile));
+  for (const gltf of [glb, avatar]) {
+    let meshes = 0;
+    gltf.scene.traverse((o) => {
+      if (!o.isSkinnedMesh) return;
+      ++meshes;
+      const uv = o.geometry.getAttribute('uv');
+      assert.ok(uv, `${o.name} has no uv attribute`);
+      assert.equal(uv.count, o.geometry.getAttribute('position').count);
+      assert.equal(uv.itemSize, 2);
+      let lo = Infinity, hi = -Infinity;
+      for (const x of uv.array) {
+        lo = Math.min(lo, x);
+        hi = Math.max(hi, x);
+      }
+      assert.ok(lo >= 0 && hi <= 1, `${o.name}: uv in [${lo}, ${hi}]`);
+      assert.ok(hi - lo > 0.5, `${o.name}: the atlas is used (uv span ${hi - lo})`);
+    });
+    assert.ok(meshes > 0);
+  }
+});

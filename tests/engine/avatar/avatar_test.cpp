@@ -6,6 +6,7 @@
 #include <map>
 #include <set>
 #include <string>
+#include <tuple>
 
 #include <gtest/gtest.h>
 #include <glm/gtc/quaternion.hpp>
@@ -296,6 +297,109 @@ TEST_F(AvatarTest, ModestTriangleCountAndValidIndices) {
     EXPECT_FALSE(m.triangles[k].empty()) << "material " << k;
   }
   EXPECT_EQ(model_->materials.size(), kMaterialCount);
+}
+
+// Item 5 of issue 16: texture coordinates so that a costume texture can be applied.
+TEST_F(AvatarTest, EveryVertexHasATextureCoordinateInItsPartsRectangle) {
+  const Mesh& m = *mesh_;
+  ASSERT_EQ(m.uvs.size(), m.positions.size());
+  ASSERT_GT(m.parts.size(), 20u);  // torso, head, limbs, phalanges, face parts
+  std::uint32_t next = 0;
+  for (const Mesh::Part& p : m.parts) {
+    EXPECT_EQ(p.first_vertex, next) << "parts cover the vertices in order";
+    next = p.first_vertex + p.vertex_count;
+    EXPECT_GE(p.uv_min.x, 0.0f);
+    EXPECT_GE(p.uv_min.y, 0.0f);
+    EXPECT_LE(p.uv_max.x, 1.0f);
+    EXPECT_LE(p.uv_max.y, 1.0f);
+    EXPECT_LT(p.uv_min.x, p.uv_max.x);
+    EXPECT_LT(p.uv_min.y, p.uv_max.y);
+    for (std::uint32_t v = p.first_vertex; v < next; ++v) {
+      const glm::vec2 uv = m.uvs[v];
+      ASSERT_TRUE(uv.x >= p.uv_min.x - 1e-6f && uv.x <= p.uv_max.x + 1e-6f &&
+                  uv.y >= p.uv_min.y - 1e-6f && uv.y <= p.uv_max.y + 1e-6f)
+          << "vertex " << v << " at " << uv.x << "," << uv.y;
+    }
+  }
+  EXPECT_EQ(next, m.positions.size());
+}
+
+TEST_F(AvatarTest, TheAtlasRectanglesDoNotOverlap) {
+  const auto& parts = mesh_->parts;
+  for (std::size_t i = 0; i < parts.size(); ++i) {
+    for (std::size_t j = i + 1; j < parts.size(); ++j) {
+      const auto& a = parts[i];
+      const auto& b = parts[j];
+      const float gap_x = std::max(b.uv_min.x - a.uv_max.x, a.uv_min.x - b.uv_max.x);
+      const float gap_y = std::max(b.uv_min.y - a.uv_max.y, a.uv_min.y - b.uv_max.y);
+      EXPECT_GE(std::max(gap_x, gap_y), kAtlasGap * 0.999f) << "parts " << i << " and " << j;
+    }
+  }
+}
+
+// One texture density everywhere (a fabric's weave is the same size on the torso and on a
+// finger), and no triangle spans the seam (which would smear the whole texture across it).
+TEST_F(AvatarTest, TextureDensityIsEvenAndNoTriangleCrossesTheSeam) {
+  const Mesh& m = *mesh_;
+  std::vector<float> part_width(m.positions.size());
+  for (const Mesh::Part& p : m.parts)
+    for (std::uint32_t v = p.first_vertex; v < p.first_vertex + p.vertex_count; ++v)
+      part_width[v] = p.uv_max.x - p.uv_min.x;
+  std::vector<float> ratio;
+  std::size_t seam_crossing = 0;
+  for (const auto& tris : m.triangles) {
+    for (std::size_t i = 0; i + 2 < tris.size(); i += 3) {
+      const glm::vec3 a = m.positions[tris[i]], b = m.positions[tris[i + 1]],
+                      c = m.positions[tris[i + 2]];
+      const glm::vec2 ua = m.uvs[tris[i]], ub = m.uvs[tris[i + 1]], uc = m.uvs[tris[i + 2]];
+      const float area3 = 0.5f * glm::length(glm::cross(b - a, c - a));
+      const glm::vec2 e1 = ub - ua, e2 = uc - ua;
+      const float area2 = 0.5f * std::abs(e1.x * e2.y - e1.y * e2.x);
+      if (area3 > 1e-9f) ratio.push_back(area2 / area3);
+      const float du = std::max({std::abs(e1.x), std::abs(e2.x), std::abs(ub.x - uc.x)});
+      // a triangle between the last column and the first would span most of the part's width
+      // (a cap's pole, at u = 0.5 of its part, spans half of it)
+      if (du > 0.75f * part_width[tris[i]]) ++seam_crossing;
+    }
+  }
+  ASSERT_FALSE(ratio.empty());
+  std::vector<float> sorted = ratio;
+  std::nth_element(sorted.begin(), sorted.begin() + sorted.size() / 2, sorted.end());
+  const float median = sorted[sorted.size() / 2];
+  std::size_t even = 0;
+  for (float r : ratio) even += r > 0.5f * median && r < 2.0f * median;
+  // the caps and the tapering of a part (its rectangle is its widest ring) stretch the rest
+  EXPECT_GT(static_cast<double>(even) / static_cast<double>(ratio.size()), 0.85)
+      << "median " << median;
+  EXPECT_EQ(seam_crossing, 0u);
+}
+
+// The seam duplicates vertices; their normals must agree or the shading shows a line.
+TEST_F(AvatarTest, SeamVerticesShareTheirNormals) {
+  const Mesh& m = *mesh_;
+  std::size_t pairs = 0;
+  for (const Mesh::Part& p : m.parts) {
+    std::map<std::tuple<float, float, float>, std::uint32_t> seen;
+    for (std::uint32_t v = p.first_vertex; v < p.first_vertex + p.vertex_count; ++v) {
+      const glm::vec3 q = m.positions[v];
+      auto [it, fresh] = seen.emplace(std::make_tuple(q.x, q.y, q.z), v);
+      if (fresh) continue;
+      ++pairs;
+      EXPECT_LT(glm::length(m.normals[it->second] - m.normals[v]), 1e-5f) << "vertex " << v;
+      EXPECT_NE(m.uvs[it->second].x, m.uvs[v].x) << "a duplicate vertex is a seam copy";
+    }
+  }
+  EXPECT_GT(pairs, 100u);
+}
+
+TEST_F(AvatarTest, EveryPrimitiveCarriesTexcoord0) {
+  for (const auto& prim : model_->meshes[0].primitives) {
+    ASSERT_TRUE(prim.attributes.count("TEXCOORD_0"));
+    const auto& acc = model_->accessors[static_cast<std::size_t>(prim.attributes.at("TEXCOORD_0"))];
+    EXPECT_EQ(acc.type, TINYGLTF_TYPE_VEC2);
+    EXPECT_EQ(acc.componentType, TINYGLTF_COMPONENT_TYPE_FLOAT);
+    EXPECT_EQ(acc.count, mesh_->positions.size());
+  }
 }
 
 TEST_F(AvatarTest, BoundsMatchTheSkeleton) {
