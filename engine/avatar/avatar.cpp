@@ -1115,6 +1115,7 @@ int material(tinygltf::Model& model, const std::string& name, glm::vec3 rgb, flo
   m.pbrMetallicRoughness.baseColorFactor = {rgb.r, rgb.g, rgb.b, 1.0};
   m.pbrMetallicRoughness.metallicFactor = metallic;
   m.pbrMetallicRoughness.roughnessFactor = roughness;
+  m.pbrMetallicRoughness.baseColorTexture.index = 0;  // the costume texture, TEXCOORD_0
   model.materials.push_back(m);
   return static_cast<int>(model.materials.size()) - 1;
 }
@@ -1205,6 +1206,31 @@ tinygltf::Model build_model(const skeleton::Skeleton& s, const AvatarOptions& op
   const int wts_acc =
       add_accessor(model, add_view(model, wts.data(), wts.size() * 4, TINYGLTF_TARGET_ARRAY_BUFFER),
                    TINYGLTF_COMPONENT_TYPE_FLOAT, TINYGLTF_TYPE_VEC4, nv);
+
+  // The costume texture: one white texel, so every material looks as its colour says until a
+  // costume's image replaces images[0] (laid out as Mesh::parts).
+  static constexpr std::uint8_t kWhitePng[] = {
+      0x89, 0x50, 0x4E, 0x47, 0x0D, 0x0A, 0x1A, 0x0A, 0x00, 0x00, 0x00, 0x0D, 0x49, 0x48,
+      0x44, 0x52, 0x00, 0x00, 0x00, 0x01, 0x00, 0x00, 0x00, 0x01, 0x08, 0x02, 0x00, 0x00,
+      0x00, 0x90, 0x77, 0x53, 0xDE, 0x00, 0x00, 0x00, 0x0C, 0x49, 0x44, 0x41, 0x54, 0x78,
+      0x9C, 0x63, 0xF8, 0xFF, 0xFF, 0x3F, 0x00, 0x05, 0xFE, 0x02, 0xFE, 0x0D, 0xEF, 0x46,
+      0xB8, 0x00, 0x00, 0x00, 0x00, 0x49, 0x45, 0x4E, 0x44, 0xAE, 0x42, 0x60, 0x82};
+  tinygltf::Image costume;
+  costume.name = "costume";
+  costume.mimeType = "image/png";
+  costume.bufferView = add_view(model, kWhitePng, sizeof kWhitePng, 0);
+  model.images.push_back(costume);
+  tinygltf::Sampler sampler;
+  sampler.magFilter = TINYGLTF_TEXTURE_FILTER_LINEAR;
+  sampler.minFilter = TINYGLTF_TEXTURE_FILTER_LINEAR_MIPMAP_LINEAR;
+  sampler.wrapS = TINYGLTF_TEXTURE_WRAP_CLAMP_TO_EDGE;
+  sampler.wrapT = TINYGLTF_TEXTURE_WRAP_CLAMP_TO_EDGE;
+  model.samplers.push_back(sampler);
+  tinygltf::Texture texture;
+  texture.name = "costume";
+  texture.source = 0;
+  texture.sampler = 0;
+  model.textures.push_back(texture);
 
   const std::array<int, kMaterialCount> mats = {
       material(model, "skin", options.skin, 0.55f),

@@ -11,9 +11,10 @@
 // the default dancer's scaled by the skeleton's height. Materials are plain metallic-roughness
 // PBR: skin, leotard, tights, pointe shoes, hair (also the eyes and brows), lips. The leotard's leg
 // line is cut on the thigh's own surface, so that it moves with the thigh and nothing of the leg
-// shows through the leotard. No textures, no downloaded assets; the mesh has texture coordinates
-// (Mesh::uvs, TEXCOORD_0: a cylindrical map per body part in one atlas) so that a costume texture
-// can be applied.
+// shows through the leotard. No downloaded assets. The mesh has texture coordinates (Mesh::uvs,
+// TEXCOORD_0: a cylindrical map per body part in one atlas) and every material's base colour
+// texture is images[0] "costume", one white texel: replace that image (laid out as Mesh::parts)
+// to dress the dancer; its colour multiplies the material's.
 //
 // Model layout (a contract for exporters that add animations):
 //   nodes[i] for i < kJointCount is joint JointId(i), named with its VRM name, child of its
@@ -23,6 +24,8 @@
 //     matrices = translation by -rest_position;
 //   scenes[0].nodes = {0 (hips), kMeshNode}; scenes[0].extras.humanoid.humanBones.<name>.node
 //     maps every VRM bone to its node (the VRMC_vrm 1.0 layout, as extras: no extension);
+//   images[0] / textures[0] "costume" (a white PNG in a buffer view, clamped, mipmapped) is
+//     every material's baseColorTexture, read through TEXCOORD_0;
 //   buffers[0] holds all binary data. append_accessor() adds data there; an exporter then adds
 //     its animations and calls write_glb().
 #pragma once

@@ -14,7 +14,8 @@ namespace {
 using skeleton::JointId;
 using skeleton::kJointCount;
 
-// q in double, normalized, with the sign that keeps it closest to `prev` (the previous key).
+}  // namespace
+
 std::array<double, 4> continuous(const glm::quat& q, const std::array<double, 4>* prev) {
   std::array<double, 4> v{q.x, q.y, q.z, q.w};
   double n = 0.0;
@@ -36,6 +37,8 @@ std::array<double, 4> continuous(const glm::quat& q, const std::array<double, 4>
   return v;
 }
 
+namespace {
+
 tinygltf::Value dancer_extras(const motion::DancerTrack& t, int animation, std::size_t slot) {
   tinygltf::Value::Object o;
   o["id"] = tinygltf::Value(t.id);
@@ -53,7 +56,8 @@ struct Marker {
   const motion::Key* key;
 };
 
-// The timing extras (gltf_export.hpp) for the key poses of `tracks`.
+}  // namespace
+
 tinygltf::Value timeline(const std::vector<const motion::DancerTrack*>& tracks, double fps,
                          double duration) {
   std::vector<Marker> markers;
@@ -83,6 +87,8 @@ tinygltf::Value timeline(const std::vector<const motion::DancerTrack*>& tracks, 
   o["markers"] = tinygltf::Value(list);
   return tinygltf::Value(o);
 }
+
+namespace {
 
 // Moves a node's child references by `shift` (an avatar node copied into a dancer's slot).
 void shift_nodes(tinygltf::Node& n, int shift) {

@@ -57,6 +57,7 @@
 //   several dancers has no VRMC_vrm: a VRM describes one avatar.
 #pragma once
 
+#include <array>
 #include <cstddef>
 #include <cstdint>
 #include <string>
@@ -106,6 +107,15 @@ std::vector<double> sample_times(const motion::Motion& m, double fps);
 
 // The avatar (built from m.skeleton()) with one animation per exported dancer.
 tinygltf::Model build_animated_model(const motion::Motion& m, const GltfExportOptions& o = {});
+
+// Shared with avatar_export.hpp:
+// q in double, normalized, with the sign that keeps it closest to `prev` (the previous key;
+// none: w >= 0).
+std::array<double, 4> continuous(const glm::quat& q, const std::array<double, 4>* prev);
+// The timing extras described above ({fps, frame_start, frame_end, duration, markers}) for the
+// key poses of `tracks`.
+tinygltf::Value timeline(const std::vector<const motion::DancerTrack*>& tracks, double fps,
+                         double duration);
 
 // build_animated_model() serialized as GLB; empty on failure (tinygltf could not write).
 std::vector<std::uint8_t> export_glb(const motion::Motion& m, const GltfExportOptions& o = {});

@@ -4,8 +4,9 @@
 
 namespace engine::pipeline {
 
-rules::Solver make_solver(const score::Score& s, std::optional<float> turnout) {
-  return rules::Solver(skeleton::default_dancer(), skeleton::Profile::ballet,
+rules::Solver make_solver(const score::Score& s, std::optional<float> turnout,
+                          const skeleton::Skeleton* body) {
+  return rules::Solver(body ? *body : skeleton::default_dancer(), skeleton::Profile::ballet,
                        rules::settings_for(s, turnout));
 }
 
@@ -23,7 +24,7 @@ Result run(score::Score s, const Options& o) {
   Result r;
   r.score = std::move(s);
   const score::Score& score = *r.score;
-  const rules::Solver solver = make_solver(score, o.turnout);
+  const rules::Solver solver = make_solver(score, o.turnout, o.skeleton);
   if (o.key_poses) {
     r.keys = rules::solve_key_poses(score, solver);
     for (const auto& dancer : r.keys)

@@ -29,6 +29,9 @@ struct Options {
   std::optional<float> turnout;  // degrees 0..90, overriding the score's and the preset's
   bool key_poses = true;         // solve the key poses (pose JSON, the service's poses)
   bool motion = true;            // compile the motion (sampling, exports, rooms)
+  // The body the rules solve on (a loaded avatar's, avatar/rig.hpp); null: the default dancer.
+  // Must outlive run().
+  const skeleton::Skeleton* skeleton = nullptr;
 };
 
 struct Result {
@@ -40,9 +43,10 @@ struct Result {
   bool ok() const { return score && errors.empty(); }
 };
 
-// The solver every caller uses: the default dancer, the ballet joint profile, the score's
-// settings (with `turnout` overriding).
-rules::Solver make_solver(const score::Score& s, std::optional<float> turnout = {});
+// The solver every caller uses: the default dancer (or `body`), the ballet joint profile, the
+// score's settings (with `turnout` overriding).
+rules::Solver make_solver(const score::Score& s, std::optional<float> turnout = {},
+                          const skeleton::Skeleton* body = nullptr);
 
 Result run(std::string_view text, std::string_view file_name, const Options& o = {});
 

@@ -153,6 +153,119 @@ NodeMap map_mixamo(const Model& model) {
   return m;
 }
 
+// Lower case, without a namespace ("Armature:") and without ' ', '_', '.', '-'.
+std::string squeezed(std::string_view name) {
+  const auto colon = name.rfind(':');
+  if (colon != std::string_view::npos) name.remove_prefix(colon + 1);
+  std::string out;
+  for (char c : name) {
+    if (c == ' ' || c == '_' || c == '.' || c == '-') continue;
+    out.push_back(c >= 'A' && c <= 'Z' ? static_cast<char>(c - 'A' + 'a') : c);
+  }
+  return out;
+}
+
+// Unity's humanoid names (HumanBodyBones: "LeftUpperArm", "Left Upper Arm", "left_upper_arm"),
+// which are the VRM names in any case and spacing; when the rig has a ThumbIntermediate its
+// thumbs are Unity's (and VRM 0.x's) Proximal/Intermediate/Distal, i.e. VRM 1.0's
+// Metacarpal/Proximal/Distal.
+NodeMap map_humanoid_names(const Model& model) {
+  bool unity_thumbs = false;
+  for (const auto& n : model.nodes) {
+    const std::string q = squeezed(n.name);
+    if (q == "leftthumbintermediate" || q == "rightthumbintermediate") unity_thumbs = true;
+  }
+  std::array<std::string, kJointCount> want;
+  for (std::size_t i = 0; i < kJointCount; ++i) want[i] = squeezed(name(static_cast<J>(i)));
+  if (unity_thumbs) {
+    for (const char* side : {"left", "right"}) {
+      const std::string sd = side;
+      want[index(*from_name(sd + "ThumbMetacarpal"))] = sd + "thumbproximal";
+      want[index(*from_name(sd + "ThumbProximal"))] = sd + "thumbintermediate";
+    }
+  }
+  NodeMap m = empty_map();
+  for (std::size_t n = 0; n < model.nodes.size(); ++n) {
+    const std::string q = squeezed(model.nodes[n].name);
+    for (std::size_t i = 0; i < kJointCount; ++i) {
+      if (m[i] < 0 && q == want[i]) m[i] = static_cast<int>(n);
+    }
+  }
+  return m;
+}
+
+// The Unreal Engine mannequin's names (UE4 and UE5, any case): pelvis, spine_01.., neck_01,
+// head, clavicle_l, upperarm_l, lowerarm_l, hand_l, thigh_l, calf_l, foot_l, ball_l,
+// thumb_01_l.. (01 is VRM's metacarpal), index_01_l.., middle_, ring_, pinky_. spine_01 is the
+// spine and the chest is the spine_NN that carries the clavicles (else the highest spine_NN),
+// so the spine bones between them stay rigid bones of the source rig, as with Mixamo's Spine1.
+NodeMap map_unreal(const Model& model) {
+  struct Entry {
+    const char* base;
+    J left, right;
+  };
+  // clang-format off
+  static constexpr Entry kSided[] = {
+      {"clavicle", J::leftShoulder, J::rightShoulder},
+      {"upperarm", J::leftUpperArm, J::rightUpperArm},
+      {"lowerarm", J::leftLowerArm, J::rightLowerArm},
+      {"hand", J::leftHand, J::rightHand},
+      {"thigh", J::leftUpperLeg, J::rightUpperLeg},
+      {"calf", J::leftLowerLeg, J::rightLowerLeg},
+      {"foot", J::leftFoot, J::rightFoot},
+      {"ball", J::leftToes, J::rightToes},
+      {"thumb01", J::leftThumbMetacarpal, J::rightThumbMetacarpal},
+      {"thumb02", J::leftThumbProximal, J::rightThumbProximal},
+      {"thumb03", J::leftThumbDistal, J::rightThumbDistal},
+      {"index01", J::leftIndexProximal, J::rightIndexProximal},
+      {"index02", J::leftIndexIntermediate, J::rightIndexIntermediate},
+      {"index03", J::leftIndexDistal, J::rightIndexDistal},
+      {"middle01", J::leftMiddleProximal, J::rightMiddleProximal},
+      {"middle02", J::leftMiddleIntermediate, J::rightMiddleIntermediate},
+      {"middle03", J::leftMiddleDistal, J::rightMiddleDistal},
+      {"ring01", J::leftRingProximal, J::rightRingProximal},
+      {"ring02", J::leftRingIntermediate, J::rightRingIntermediate},
+      {"ring03", J::leftRingDistal, J::rightRingDistal},
+      {"pinky01", J::leftLittleProximal, J::rightLittleProximal},
+      {"pinky02", J::leftLittleIntermediate, J::rightLittleIntermediate},
+      {"pinky03", J::leftLittleDistal, J::rightLittleDistal},
+  };
+  // clang-format on
+  NodeMap m = empty_map();
+  auto set = [&](J j, std::size_t n) {
+    if (m[index(j)] < 0) m[index(j)] = static_cast<int>(n);
+  };
+  std::vector<std::pair<int, std::size_t>> spines;  // (NN, node)
+  for (std::size_t n = 0; n < model.nodes.size(); ++n) {
+    const std::string q = squeezed(model.nodes[n].name);
+    if (q == "pelvis") set(J::hips, n);
+    if (q == "neck01") set(J::neck, n);
+    if (q == "head") set(J::head, n);
+    if (q.size() == 7 && q.compare(0, 5, "spine") == 0 && q[5] >= '0' && q[5] <= '9' &&
+        q[6] >= '0' && q[6] <= '9')
+      spines.emplace_back((q[5] - '0') * 10 + (q[6] - '0'), n);
+    if (q.size() < 2) continue;
+    const char last = q.back();
+    if (last != 'l' && last != 'r') continue;
+    const std::string base = q.substr(0, q.size() - 1);
+    for (const Entry& e : kSided) {
+      if (base == e.base) set(last == 'l' ? e.left : e.right, n);
+    }
+  }
+  std::sort(spines.begin(), spines.end());
+  if (!spines.empty()) {
+    set(J::spine, spines.front().second);
+    std::size_t chest = spines.size() > 1 ? spines.back().second : model.nodes.size();
+    const int clavicle = m[index(J::leftShoulder)];
+    for (const auto& [nn, node] : spines) {
+      for (int c : model.nodes[node].children)
+        if (c == clavicle && node != spines.front().second) chest = node;
+    }
+    if (chest < model.nodes.size()) set(J::chest, chest);
+  }
+  return m;
+}
+
 int count_required(const NodeMap& m) {
   int n = 0;
   for (std::size_t i = 0; i < kJointCount; ++i) {
@@ -419,11 +532,14 @@ LoadResult build(const Model& model, std::string_view source) {
     BoneMapping kind;
     NodeMap map;
   };
-  const std::array<Candidate, 5> candidates = {{{BoneMapping::vrm1, map_vrm1(model)},
-                                                {BoneMapping::vrm0, map_vrm0(model)},
-                                                {BoneMapping::extras, map_extras(model)},
-                                                {BoneMapping::vrm_names, map_by_name(model)},
-                                                {BoneMapping::mixamo, map_mixamo(model)}}};
+  const std::array<Candidate, 7> candidates = {
+      {{BoneMapping::vrm1, map_vrm1(model)},
+       {BoneMapping::vrm0, map_vrm0(model)},
+       {BoneMapping::extras, map_extras(model)},
+       {BoneMapping::vrm_names, map_by_name(model)},
+       {BoneMapping::humanoid_names, map_humanoid_names(model)},
+       {BoneMapping::mixamo, map_mixamo(model)},
+       {BoneMapping::unreal, map_unreal(model)}}};
   const int need = static_cast<int>(kRequired.size() + kRequiredMore.size());
   const Candidate* chosen = nullptr;
   const Candidate* closest = &candidates[0];
@@ -438,8 +554,9 @@ LoadResult build(const Model& model, std::string_view source) {
   if (chosen == nullptr) {
     if (count_required(closest->map) == 0) {
       return fail(source,
-                  "no humanoid bones found (looked for a VRMC_vrm or VRM humanoid, VRM bone "
-                  "names and Mixamo bone names)");
+                  "not a humanoid: no bone for " + missing_required(closest->map) +
+                      " (looked for a VRMC_vrm or VRM 0.x humanoid and for VRM, Unity, Mixamo "
+                      "and Unreal bone names)");
     }
     return fail(source, "the avatar has no bone for " + missing_required(closest->map) +
                             " (bones matched by " + std::string(to_string(closest->kind)) + ")");
@@ -533,6 +650,7 @@ LoadResult build(const Model& model, std::string_view source) {
   }
   for (auto& p : world) p.y -= floor_y;
   for (auto& v : verts) v.p.y -= floor_y;
+  r.floor_y = floor_y;
 
   // 5. Offsets from the nearest present ancestor.
   for (std::size_t i = 0; i < kJointCount; ++i) {
@@ -670,7 +788,7 @@ bool noop_image_loader(tinygltf::Image*, const int, std::string*, std::string*, 
 }
 
 LoadResult load(std::span<const std::uint8_t> bytes, std::string_view source,
-                const std::string& base_dir) {
+                const std::string& base_dir, tinygltf::Model* model_out) {
   try {
     if (bytes.empty()) return fail(source, "the file is empty");
     if (bytes.size() > std::numeric_limits<unsigned int>::max()) {
@@ -691,7 +809,9 @@ LoadResult load(std::span<const std::uint8_t> bytes, std::string_view source,
       std::replace(err.begin(), err.end(), '\n', ' ');
       return fail(source, "not a readable glTF file: " + (err.empty() ? "unknown error" : err));
     }
-    return build(model, source);
+    LoadResult r = build(model, source);
+    if (model_out && r.ok()) *model_out = std::move(model);
+    return r;
   } catch (const std::exception& e) {
     return fail(source, std::string("not a readable glTF file: ") + e.what());
   } catch (...) {
@@ -715,6 +835,10 @@ std::string_view to_string(BoneMapping m) {
       return "VRM node names";
     case BoneMapping::mixamo:
       return "Mixamo node names";
+    case BoneMapping::humanoid_names:
+      return "Unity humanoid node names";
+    case BoneMapping::unreal:
+      return "Unreal mannequin node names";
   }
   return "none";
 }
@@ -768,7 +892,7 @@ std::optional<JointId> mixamo_bone(std::string_view node_name) {
   return std::nullopt;
 }
 
-LoadResult load_gltf(const std::string& path) {
+LoadResult load_gltf(const std::string& path, tinygltf::Model* model) {
   std::ifstream in(path, std::ios::binary);
   if (!in) return fail(path, "cannot open the file");
   std::vector<std::uint8_t> bytes((std::istreambuf_iterator<char>(in)),
@@ -777,13 +901,14 @@ LoadResult load_gltf(const std::string& path) {
   const auto slash = path.find_last_of('/');
   const std::string dir = slash == std::string::npos ? std::string() : path.substr(0, slash);
   const std::string file = slash == std::string::npos ? path : path.substr(slash + 1);
-  LoadResult r = load(bytes, file, dir);
+  LoadResult r = load(bytes, file, dir, model);
   if (!r.error.empty()) r.error = path + r.error.substr(file.size());
   return r;
 }
 
-LoadResult load_gltf_memory(std::span<const std::uint8_t> bytes, std::string_view source) {
-  return load(bytes, source, "");
+LoadResult load_gltf_memory(std::span<const std::uint8_t> bytes, std::string_view source,
+                            tinygltf::Model* model) {
+  return load(bytes, source, "", model);
 }
 
 }  // namespace engine::skeleton

@@ -18,6 +18,7 @@
 #include <vector>
 
 #include "engine/avatar/avatar.hpp"
+#include "engine/exports/avatar_export.hpp"
 #include "engine/exports/bvh_export.hpp"
 #include "engine/exports/gltf_export.hpp"
 #include "engine/motion/motion.hpp"
@@ -33,7 +34,7 @@ namespace {
 constexpr const char* kExportUsage =
     "usage: arabesque export FILE --format glb|bvh -o OUT [--fps N]\n"
     "                        [--effort weight=W,time=T,space=S] [--turnout DEG]\n"
-    "                        [--dancer ID] [--units m|cm]\n"
+    "                        [--dancer ID] [--units m|cm] [--avatar AVATAR]\n"
     "\n"
     "Writes the animated dancers of a score:\n"
     "  glb   glTF 2.0 binary: one skinned avatar per dancer under its own root node; the first\n"
@@ -52,7 +53,12 @@ constexpr const char* kExportUsage =
     "  --turnout DEG hip turnout 0-90, overriding the score's and the preset's\n"
     "  --dancer ID   export only this dancer\n"
     "  --units m|cm  BVH lengths (default m)\n"
-    "Exit status: 0 written, 1 errors in the score or the file cannot be written, 2 usage.\n";
+    "  --avatar FILE your own avatar (glTF, GLB or VRM humanoid: VRM 0/1, Mixamo, Unity or\n"
+    "                Unreal bone names): the poses are solved on its proportions; a GLB is\n"
+    "                that avatar (its meshes, names and rest rotations) animated, one dancer\n"
+    "                (the first, or --dancer ID); a BVH has its proportions\n"
+    "Exit status: 0 written, 1 errors in the score or the avatar, or the file cannot be\n"
+    "written, 2 usage.\n";
 
 constexpr const char* kAvatarUsage =
     "usage: arabesque avatar -o OUT\n"
@@ -148,7 +154,8 @@ std::optional<std::string> format_from_extension(const std::string& out) {
 
 int export_motion(int argc, char** argv) {
   const Args a =
-      parse(argc, argv, 2, {"--format", "--fps", "--effort", "--turnout", "--dancer", "--units"});
+      parse(argc, argv, 2,
+            {"--format", "--fps", "--effort", "--turnout", "--dancer", "--units", "--avatar"});
   if (a.help) {
     std::cout << kExportUsage;
     return 0;
@@ -201,8 +208,14 @@ int export_motion(int argc, char** argv) {
   }
 
   using namespace engine;
+  std::optional<avatar::Rig> rig;
+  if (a.options.count("--avatar")) {
+    rig = load_avatar(a.options.at("--avatar"), "export");
+    if (!rig) return 1;
+  }
   pipeline::Options po;
   if (turnout) po.turnout = static_cast<float>(*turnout);
+  if (rig) po.skeleton = &rig->skeleton;
   po.key_poses = false;  // the motion's own keys carry the rules' corrections
   // the rules' errors (positions no dancer can take) reject the score, as in check and pose
   const pipeline::Result r = load(a.positional[0], po);
@@ -225,7 +238,21 @@ int export_motion(int argc, char** argv) {
   }
 
   std::vector<std::uint8_t> bytes;
-  if (format == "glb") {
+  if (format == "glb" && rig) {
+    exports::AvatarExportOptions o;
+    o.fps = fps;
+    o.effort = effort;
+    o.dancer = dancers.empty() ? 0 : dancers.front();
+    if (dancers.empty() && m.dancer_count() > 1) {
+      std::cerr << "arabesque export: a GLB of your own avatar holds one dancer; writing \""
+                << m.dancer(0).id << "\" (choose another with --dancer ID)\n";
+    }
+    bytes = exports::export_avatar_glb(m, *rig, o);
+    if (bytes.empty()) {
+      std::cerr << "arabesque export: the glTF writer failed\n";
+      return 1;
+    }
+  } else if (format == "glb") {
     exports::GltfExportOptions o;
     o.fps = fps;
     o.effort = effort;

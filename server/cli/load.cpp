@@ -32,4 +32,14 @@ bool report(const engine::pipeline::Result& r, bool quiet) {
   return !r.errors.empty();
 }
 
+std::optional<engine::avatar::Rig> load_avatar(const std::string& path, const char* command) {
+  engine::avatar::RigLoad r = engine::avatar::load_rig(path);
+  if (!r.rig) {
+    std::cerr << "arabesque " << command << ": " << r.error << "\n";
+    return std::nullopt;
+  }
+  for (const auto& w : r.rig->warnings) std::cerr << path << ": note: " << w << "\n";
+  return std::move(r.rig);
+}
+
 }  // namespace server::cli

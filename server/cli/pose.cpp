@@ -14,13 +14,16 @@ namespace server::cli {
 namespace {
 constexpr const char* kUsage =
     "usage: arabesque pose FILE [--fps N] [--effort weight=W,time=T,space=S] [--turnout DEG]\n"
+    "                      [--avatar AVATAR]\n"
     "\n"
     "Prints the dancers' poses as JSON (format arabesque.pose/1) on stdout: the key poses, or\n"
     "the animation sampled at N frames per second.\n"
+    "  --avatar FILE   solve on this avatar's proportions (a glTF, GLB or VRM humanoid: VRM 0/1,\n"
+    "                  Mixamo, Unity or Unreal bone names); positions are that avatar's joints\n"
     "  --turnout DEG   hip turnout 0-90, overriding the score's and the preset's\n"
     "  --effort ...    Laban Effort override, each factor -1..1 (weight light..heavy,\n"
     "                  time sustained..sudden, space indirect..direct)\n"
-    "Exit status: 0 success, 1 errors in the score, 2 usage.\n";
+    "Exit status: 0 success, 1 errors in the score or the avatar, 2 usage.\n";
 
 // The animation sampled at `fps` from 0 to the last key, every dancer in every frame. A frame
 // that falls on a key pose of any dancer (within 1 µs) is `key: true` and carries that key's
@@ -63,7 +66,7 @@ int print_sampled(const engine::score::Score& s, const engine::motion::Motion& m
 }  // namespace
 
 int pose(int argc, char** argv) {
-  const Args a = parse(argc, argv, 2, {"--fps", "--effort", "--turnout"});
+  const Args a = parse(argc, argv, 2, {"--fps", "--effort", "--turnout", "--avatar"});
   if (a.help) {
     std::cout << kUsage;
     return 0;
@@ -85,8 +88,14 @@ int pose(int argc, char** argv) {
   }
 
   using namespace engine;
+  std::optional<avatar::Rig> rig;
+  if (a.options.count("--avatar")) {
+    rig = load_avatar(a.options.at("--avatar"), "pose");
+    if (!rig) return 1;
+  }
   pipeline::Options o;
   if (turnout) o.turnout = static_cast<float>(*turnout);
+  if (rig) o.skeleton = &rig->skeleton;
   // sampled: the motion solves every key itself and its keys carry the rules' corrections
   o.key_poses = !fps;
   o.motion = static_cast<bool>(fps);
@@ -94,7 +103,8 @@ int pose(int argc, char** argv) {
   if (report(r, true)) return 1;
   if (fps) return print_sampled(*r.score, *r.motion, *fps, effort);
   const auto frames = exports::key_frames(*r.score, motion::timing_of(*r.score), r.keys);
-  std::cout << exports::pose_json(skeleton::default_dancer(), frames, r.score->file);
+  std::cout << exports::pose_json(rig ? rig->skeleton : skeleton::default_dancer(), frames,
+                                  r.score->file);
   return 0;
 }
 

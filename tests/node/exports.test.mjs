@@ -12,6 +12,7 @@ import { mkdtempSync, readFileSync, rmSync } from 'node:fs';
 import { tmpdir } from 'node:os';
 import path from 'node:path';
 import { fileURLToPath } from 'node:url';
+import { nodeTextures } from './node-textures.mjs';
 
 let THREE, GLTFLoader, BVHLoader, VRMLoaderPlugin;
 try {
@@ -50,7 +51,7 @@ function exportScore(file, name, ...args) {
 
 function parseGlb(bytes, vrm = false) {
   const buf = bytes.buffer.slice(bytes.byteOffset, bytes.byteOffset + bytes.byteLength);
-  const loader = new GLTFLoader();
+  const loader = new GLTFLoader().register(nodeTextures(THREE));
   if (vrm) loader.register((parser) => new VRMLoaderPlugin(parser));
   return new Promise((resolve, reject) => loader.parse(buf, '', resolve, reject));
 }
@@ -283,6 +284,7 @@ test('every skinned mesh carries texture coordinates in [0, 1]', async () => {
       }
       assert.ok(lo >= 0 && hi <= 1, `${o.name}: uv in [${lo}, ${hi}]`);
       assert.ok(hi - lo > 0.5, `${o.name}: the atlas is used (uv span ${hi - lo})`);
+      assert.equal(o.material.map?.name, 'costume', `${o.name} reads the costume texture`);
     });
     assert.ok(meshes > 0);
   }

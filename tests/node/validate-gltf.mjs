@@ -1,11 +1,12 @@
 #!/usr/bin/env node
 // Validates glTF / GLB files with the Khronos glTF Validator.
-// Usage: node validate-gltf.mjs FILE...
+// Usage: node validate-gltf.mjs [--strict] FILE...
 // Prints one summary line per file and every issue (errors, warnings, infos, hints) with its code
 // and JSON pointer. Exit status: 0 when no file has an error, 1 when any has, 2 on usage or I/O
 // failure, 77 when the gltf-validator package is not installed (run scripts/setup.sh) — except
 // under CI (CI=true), where a missing validator is a failure, never a skip.
-// Warnings never fail the run.
+// Warnings never fail the run, unless --strict: then any warning or info is counted as an error
+// (the tools' own reports should be empty).
 import { readFile } from 'node:fs/promises';
 import path from 'node:path';
 
@@ -40,10 +41,11 @@ async function validateFile(file) {
   for (const m of messages) {
     console.log(`  ${SEVERITY[m.severity] ?? m.severity}: ${m.code} ${m.pointer ?? ''} ${m.message}`);
   }
-  return numErrors;
+  return strict ? numErrors + numWarnings + numInfos : numErrors;
 }
 
-const files = process.argv.slice(2);
+const strict = process.argv[2] === '--strict';
+const files = process.argv.slice(strict ? 3 : 2);
 if (files.length === 0) {
   console.error('usage: node validate-gltf.mjs FILE...');
   process.exit(2);

@@ -402,6 +402,20 @@ TEST_F(AvatarTest, EveryPrimitiveCarriesTexcoord0) {
   }
 }
 
+// The UVs are used: every material reads the costume texture (one white texel until replaced).
+TEST_F(AvatarTest, EveryMaterialReadsTheCostumeTexture) {
+  ASSERT_EQ(model_->images.size(), 1u);
+  EXPECT_EQ(model_->images[0].name, "costume");
+  EXPECT_EQ(model_->images[0].mimeType, "image/png");
+  EXPECT_GE(model_->images[0].bufferView, 0);
+  ASSERT_EQ(model_->textures.size(), 1u);
+  EXPECT_EQ(model_->textures[0].source, 0);
+  for (const auto& m : model_->materials) {
+    EXPECT_EQ(m.pbrMetallicRoughness.baseColorTexture.index, 0) << m.name;
+    EXPECT_EQ(m.pbrMetallicRoughness.baseColorTexture.texCoord, 0) << m.name;
+  }
+}
+
 TEST_F(AvatarTest, BoundsMatchTheSkeleton) {
   glm::vec3 lo(1e9f), hi(-1e9f);
   for (const glm::vec3& p : mesh_->positions) {

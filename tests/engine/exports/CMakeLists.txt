@@ -7,7 +7,8 @@ if(TARGET arabesque)
   add_test(NAME exports_cli
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_export_test.sh $<TARGET_FILE:arabesque>
                    ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/cli_work)
-  set_tests_properties(exports_cli PROPERTIES LABELS "exports;cli")
+  set_tests_properties(exports_cli PROPERTIES LABELS "exports;cli"
+                       ENVIRONMENT "ODD_RIG=$<TARGET_FILE:write_odd_rig>")
 
   # A duet exported by the command and checked by the Khronos glTF Validator (tests/node, set up
   # by scripts/setup.sh): zero errors required. Skipped (exit 77) when the validator is missing.
@@ -19,7 +20,7 @@ if(TARGET arabesque)
   find_program(ARABESQUE_NODE node)
   if(ARABESQUE_NODE)
     add_test(NAME exports_glb_validator
-             COMMAND ${ARABESQUE_NODE} ${PROJECT_SOURCE_DIR}/tests/node/validate-gltf.mjs
+             COMMAND ${ARABESQUE_NODE} ${PROJECT_SOURCE_DIR}/tests/node/validate-gltf.mjs --strict
                      ${_export_glb})
     set_tests_properties(exports_glb_validator PROPERTIES FIXTURES_REQUIRED export_glb
                          SKIP_RETURN_CODE 77 LABELS "exports;node")
@@ -32,6 +33,25 @@ if(TARGET arabesque)
     set_tests_properties(exports_node_loaders PROPERTIES
                          ENVIRONMENT "ARABESQUE_BIN=$<TARGET_FILE:arabesque>"
                          SKIP_RETURN_CODE 77 LABELS "exports;node" TIMEOUT 120)
+
+    # Your own avatar: test rigs exported with --avatar, played by three.js (tests/node), and
+    # the export checked by the Khronos validator.
+    add_test(NAME exports_node_avatar
+             COMMAND ${ARABESQUE_NODE} ${PROJECT_SOURCE_DIR}/tests/node/avatar.test.mjs)
+    set_tests_properties(exports_node_avatar PROPERTIES
+                         ENVIRONMENT "ARABESQUE_BIN=$<TARGET_FILE:arabesque>;ODD_RIG=$<TARGET_FILE:write_odd_rig>"
+                         SKIP_RETURN_CODE 77 LABELS "exports;node" TIMEOUT 120)
+    set(_avatar_rig ${CMAKE_CURRENT_BINARY_DIR}/mixamo_rig.gltf)
+    set(_avatar_export ${CMAKE_CURRENT_BINARY_DIR}/mixamo_rig_export.glb)
+    add_test(NAME exports_avatar_glb_write
+             COMMAND bash -c "$<TARGET_FILE:write_odd_rig> mixamo ${_avatar_rig} && $<TARGET_FILE:arabesque> export ${CMAKE_CURRENT_SOURCE_DIR}/data/solo.bmn --avatar ${_avatar_rig} -o ${_avatar_export}")
+    set_tests_properties(exports_avatar_glb_write PROPERTIES FIXTURES_SETUP avatar_export
+                         LABELS "exports")
+    add_test(NAME exports_avatar_glb_validator
+             COMMAND ${ARABESQUE_NODE} ${PROJECT_SOURCE_DIR}/tests/node/validate-gltf.mjs --strict
+                     ${_avatar_export})
+    set_tests_properties(exports_avatar_glb_validator PROPERTIES FIXTURES_REQUIRED avatar_export
+                         SKIP_RETURN_CODE 77 LABELS "exports;node")
 
     # Every bundled score exported and validated: the files a rehearsal room actually gets.
     file(GLOB _bundled CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/scores/*.bmn)
@@ -52,3 +72,9 @@ endif()
 
 arabesque_test(exports_pose_json_test pose_json_test.cpp LIBS engine_exports LABELS exports)
 target_link_libraries(exports_pose_json_test PRIVATE nlohmann_json::nlohmann_json)
+
+# Your own avatar: rigs with other bone names and rest rotations (tests/engine/avatar/odd_rig)
+# animated by retargeting, evaluated by glTF's rules.
+arabesque_test(exports_avatar_test avatar_export_test.cpp
+               ${PROJECT_SOURCE_DIR}/tests/engine/avatar/odd_rig.cpp LIBS engine_exports
+               engine_pipeline LABELS exports)

@@ -104,6 +104,29 @@ expect 0 "avatar" -- "$ARABESQUE" avatar -o "$WORK/dancer.glb"
 check "avatar written" magic "$WORK/dancer.glb"
 check "no temporary files left" [ -z "$(find "$WORK" -name '.*.tmp-*')" ]
 
+# --avatar (issue 16): your own avatar, a test rig written by write_odd_rig
+if [ -n "${ODD_RIG:-}" ]; then
+  "$ODD_RIG" unreal "$WORK/unreal.gltf" && "$ODD_RIG" octopus "$WORK/octopus.gltf"
+  expect 0 "export --avatar" -- "$ARABESQUE" export "$DATA/duet.bmn" --avatar "$WORK/unreal.gltf" -o "$WORK/own.glb"
+  check "own-avatar glb written" magic "$WORK/own.glb"
+  check "own-avatar glb keeps the rig's names" grep -q "lowerarm_l" "$WORK/own.glb"
+  check "notes which dancer an own-avatar glb holds" grep -q 'writing "A"' "$WORK/err"
+  expect 0 "pose --avatar" -- "$ARABESQUE" pose "$DATA/solo.bmn" --avatar "$WORK/unreal.gltf"
+  check "pose --avatar prints poses" grep -q '"arabesque.pose/1"' "$WORK/out"
+  expect 0 "export --avatar bvh" -- "$ARABESQUE" export "$DATA/solo.bmn" --avatar "$WORK/unreal.gltf" -o "$WORK/own.bvh"
+  check "own-avatar bvh written" grep -q "^HIERARCHY" "$WORK/own.bvh"
+  expect 1 "export --avatar not a humanoid" -- "$ARABESQUE" export "$DATA/solo.bmn" --avatar "$WORK/octopus.gltf" -o "$WORK/octo.glb"
+  check "the error names the missing bones" grep -q "octopus.gltf: not a humanoid: no bone for hips, spine, head, leftUpperArm" "$WORK/err"
+  check "nothing written for a refused avatar" [ ! -e "$WORK/octo.glb" ]
+  expect 1 "pose --avatar not a humanoid" -- "$ARABESQUE" pose "$DATA/solo.bmn" --avatar "$WORK/octopus.gltf"
+  check "pose names the missing bones" grep -q "not a humanoid: no bone for hips" "$WORK/err"
+  check "pose prints nothing for a refused avatar" [ ! -s "$WORK/out" ]
+  expect 1 "export --avatar missing file" -- "$ARABESQUE" export "$DATA/solo.bmn" --avatar "$WORK/none.glb" -o "$WORK/none-out.glb"
+  check "missing avatar named" grep -q "none.glb: cannot open the file" "$WORK/err"
+else
+  echo "ODD_RIG not set: --avatar checks skipped"
+fi
+
 if [ "$fails" != 0 ]; then
   echo "$fails check(s) failed"
   exit 1

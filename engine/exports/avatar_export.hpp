@@ -1,0 +1,47 @@
+// One dancer's motion written into the user's own avatar (avatar/rig.hpp), as GLB, for
+// `arabesque export --avatar FILE --format glb` and the service's exports under `serve --avatar`.
+//
+// The file is the avatar's own glTF (its nodes, names, meshes, skins, materials, images and
+// extensions, a VRM's VRMC_vrm or VRM included), with every buffer merged into the GLB's one
+// BIN chunk, its own animations replaced by one animation named with the dancer's id:
+// - one LINEAR "rotation" channel for every node the rig maps to a joint (the retargeted local
+//   rotation of rig.hpp, which keeps the node's rest rotation), and one LINEAR "translation"
+//   channel on the hips node; nodes that are not mapped are not animated and keep their rest
+//   transform. Keys are unit quaternions [x, y, z, w], sign-continuous (the first with w >= 0);
+//   a mapped node written as a matrix in the source is written as TRS (glTF animates TRS only);
+// - keys on the frame grid of frame_grid.hpp at AvatarExportOptions::fps, one input accessor;
+// - the timing extras of gltf_export.hpp on the animation and on scenes[0] (fps, frame_start,
+//   frame_end, duration, markers; the animation's also lists `dancers`), and
+//   scenes[0].extras.dancers = [{id, name, animation: 0, hips}] (hips: its node).
+// The motion must have been compiled on rig.skeleton (the rules solved on the avatar's own
+// proportions), else nothing is written.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <optional>
+#include <vector>
+
+#include <tiny_gltf.h>
+
+#include "engine/avatar/rig.hpp"
+#include "engine/motion/motion.hpp"
+
+namespace engine::exports {
+
+struct AvatarExportOptions {
+  double fps = 30.0;              // finite and > 0
+  motion::EffortOverride effort;  // playback override passed to Motion::sample
+  std::size_t dancer = 0;         // < Motion::dancer_count()
+};
+
+// The avatar's model with the dancer's animation; nullopt when the motion was not compiled on
+// the rig's skeleton or `dancer` is out of range.
+std::optional<tinygltf::Model> build_avatar_model(const motion::Motion& m, const avatar::Rig& rig,
+                                                  const AvatarExportOptions& o = {});
+
+// build_avatar_model() as GLB; empty on failure.
+std::vector<std::uint8_t> export_avatar_glb(const motion::Motion& m, const avatar::Rig& rig,
+                                            const AvatarExportOptions& o = {});
+
+}  // namespace engine::exports

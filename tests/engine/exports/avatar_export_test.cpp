@@ -1,0 +1,276 @@
+// Your own avatar (issue 16, item 4): rigs made here from the project's avatar with other bone
+// names, large rest rotations, a rotated centimetre armature and a turned body, written out as
+// .gltf, loaded and animated; the exported GLB is then evaluated by this file's own glTF forward
+// kinematics (node TRS, not the engine's) and its hands and feet compared with the engine's
+// solved positions.
+#include "engine/exports/avatar_export.hpp"
+
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <functional>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include <gtest/gtest.h>
+#include <glm/gtc/matrix_transform.hpp>
+#include <glm/gtc/type_ptr.hpp>
+
+#include "engine/avatar/rig.hpp"
+#include "engine/exports/gltf_export.hpp"
+#include "engine/pipeline/pipeline.hpp"
+#include "engine/skeleton/gltf_loader.hpp"
+#include "tests/engine/avatar/odd_rig.hpp"
+
+namespace engine::exports {
+namespace {
+
+using skeleton::JointId;
+using skeleton::kJointCount;
+using test_support::Naming;
+
+constexpr JointId kEnds[] = {JointId::leftHand, JointId::rightHand, JointId::leftFoot,
+                             JointId::rightFoot, JointId::head};
+
+std::string read_text(const std::string& path) {
+  std::ifstream in(path);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+struct TempDir {
+  std::filesystem::path path;
+  TempDir() {
+    char tmpl[] = "/tmp/arabesque-rig-XXXXXX";
+    path = ::mkdtemp(tmpl);
+  }
+  ~TempDir() { std::filesystem::remove_all(path); }
+};
+
+avatar::Rig load(Naming naming, const TempDir& dir, float scale = 1.0f) {
+  const std::string file = (dir.path / "rig.gltf").string();
+  EXPECT_TRUE(test_support::write_gltf(test_support::make_odd_rig(naming, scale), file));
+  avatar::RigLoad r = avatar::load_rig(file);
+  EXPECT_TRUE(r.rig) << r.error;
+  return std::move(*r.rig);
+}
+
+pipeline::Result solve(const avatar::Rig* rig) {
+  pipeline::Options o;
+  o.key_poses = false;
+  o.skeleton = rig ? &rig->skeleton : nullptr;
+  const std::string path = "tests/engine/exports/data/duet.bmn";
+  pipeline::Result r = pipeline::run(read_text(path), path, o);
+  EXPECT_TRUE(r.ok());
+  return r;
+}
+
+// Tightly packed float accessor element `i`.
+const float* element(const tinygltf::Model& m, int accessor, std::size_t i, int comps) {
+  const tinygltf::Accessor& a = m.accessors[static_cast<std::size_t>(accessor)];
+  const tinygltf::BufferView& v = m.bufferViews[static_cast<std::size_t>(a.bufferView)];
+  return reinterpret_cast<const float*>(m.buffers[0].data.data() + v.byteOffset + a.byteOffset) +
+         i * static_cast<std::size_t>(comps);
+}
+
+// World matrices of every node at key `frame` of animation 0, by glTF's rules.
+std::vector<glm::mat4> evaluate(const tinygltf::Model& m, std::size_t frame) {
+  const std::size_t n = m.nodes.size();
+  std::vector<glm::vec3> t(n, glm::vec3(0.0f)), s(n, glm::vec3(1.0f));
+  std::vector<glm::quat> r(n, glm::quat(1.0f, 0.0f, 0.0f, 0.0f));
+  for (std::size_t i = 0; i < n; ++i) {
+    const auto& node = m.nodes[i];
+    EXPECT_TRUE(node.matrix.empty());
+    if (node.translation.size() == 3)
+      t[i] = glm::vec3(node.translation[0], node.translation[1], node.translation[2]);
+    if (node.rotation.size() == 4)
+      r[i] = glm::quat(static_cast<float>(node.rotation[3]), static_cast<float>(node.rotation[0]),
+                       static_cast<float>(node.rotation[1]), static_cast<float>(node.rotation[2]));
+    if (node.scale.size() == 3) s[i] = glm::vec3(node.scale[0], node.scale[1], node.scale[2]);
+  }
+  const tinygltf::Animation& a = m.animations[0];
+  for (const auto& c : a.channels) {
+    const int out = a.samplers[static_cast<std::size_t>(c.sampler)].output;
+    const auto i = static_cast<std::size_t>(c.target_node);
+    if (c.target_path == "rotation") {
+      const float* q = element(m, out, frame, 4);
+      r[i] = glm::quat(q[3], q[0], q[1], q[2]);
+    } else if (c.target_path == "translation") {
+      const float* p = element(m, out, frame, 3);
+      t[i] = glm::vec3(p[0], p[1], p[2]);
+    }
+  }
+  std::vector<glm::mat4> world(n, glm::mat4(1.0f));
+  std::vector<int> parent(n, -1);
+  for (std::size_t i = 0; i < n; ++i)
+    for (int c : m.nodes[i].children) parent[static_cast<std::size_t>(c)] = static_cast<int>(i);
+  std::vector<char> done(n, 0);
+  std::function<void(std::size_t)> visit = [&](std::size_t i) {
+    if (done[i]) return;
+    glm::mat4 p(1.0f);
+    if (parent[i] >= 0) {
+      visit(static_cast<std::size_t>(parent[i]));
+      p = world[static_cast<std::size_t>(parent[i])];
+    }
+    world[i] = p * glm::translate(glm::mat4(1.0f), t[i]) * glm::mat4_cast(glm::normalize(r[i])) *
+               glm::scale(glm::mat4(1.0f), s[i]);
+    done[i] = 1;
+  };
+  for (std::size_t i = 0; i < n; ++i) visit(i);
+  return world;
+}
+
+// Largest distance, over every frame of the export, between the rig's hands, feet and head
+// (in the skeleton's space) and where the engine solved them.
+float worst_distance(const avatar::Rig& rig, const motion::Motion& m, const tinygltf::Model& out,
+                     double fps) {
+  const auto times = sample_times(m, fps);
+  float worst = 0.0f;
+  std::array<glm::quat, kJointCount> local{}, wrot{};
+  std::array<glm::vec3, kJointCount> wpos{};
+  for (std::size_t f = 0; f < times.size(); f += 3) {
+    glm::vec3 root;
+    m.sample(0, times[f], {}, local, root);
+    skeleton::forward(m.skeleton(), local, root, wrot, wpos);
+    const auto world = evaluate(out, f);
+    for (JointId j : kEnds) {
+      const glm::vec3 a(world[static_cast<std::size_t>(rig.node[skeleton::index(j)])][3]);
+      const glm::vec3 in_skeleton = rig.turn * a - glm::vec3(0.0f, rig.floor_y, 0.0f);
+      worst = std::max(worst, glm::distance(in_skeleton, wpos[skeleton::index(j)]));
+    }
+  }
+  return worst;
+}
+
+class OddRigTest : public ::testing::TestWithParam<Naming> {};
+
+TEST_P(OddRigTest, HandsAndFeetLandWithin3cmOfTheSolvedPositions) {
+  TempDir dir;
+  const avatar::Rig rig = load(GetParam(), dir);
+  EXPECT_EQ(rig.mapping, GetParam() == Naming::mixamo   ? skeleton::BoneMapping::mixamo
+                         : GetParam() == Naming::unreal ? skeleton::BoneMapping::unreal
+                         : GetParam() == Naming::unity  ? skeleton::BoneMapping::humanoid_names
+                                                        : skeleton::BoneMapping::vrm0);
+  for (std::size_t j = 0; j < kJointCount; ++j) EXPECT_GE(rig.node[j], 0) << j;
+  const pipeline::Result r = solve(&rig);
+  ASSERT_TRUE(r.motion);
+  AvatarExportOptions o;
+  o.fps = 12;
+  const auto bytes = export_avatar_glb(*r.motion, rig, o);
+  ASSERT_FALSE(bytes.empty());
+  // Read back as a file, as a tool would.
+  tinygltf::TinyGLTF io;
+  tinygltf::Model out;
+  std::string err, warn;
+  ASSERT_TRUE(io.LoadBinaryFromMemory(&out, &err, &warn, bytes.data(),
+                                      static_cast<unsigned>(bytes.size())))
+      << err;
+  ASSERT_EQ(out.animations.size(), 1u);
+  EXPECT_EQ(out.nodes.size(), rig.model.nodes.size());
+  for (std::size_t i = 0; i < out.nodes.size(); ++i)
+    EXPECT_EQ(out.nodes[i].name, rig.model.nodes[i].name) << "the rig keeps its own names";
+  const float worst = worst_distance(rig, *r.motion, out, o.fps);
+  EXPECT_LT(worst, 0.03f);
+  RecordProperty("worst_mm", static_cast<int>(worst * 1000.0f));
+}
+
+// The same comparison fails when the engine's rotations are copied onto the rig's nodes as they
+// are (the viewer's old `?avatar=` did): the rest rotations matter, and the test can tell.
+TEST(OddRig, CopyingRotationsAsTheyAreMissesByFarMoreThan3cm) {
+  TempDir dir;
+  const avatar::Rig rig = load(Naming::mixamo, dir);
+  const pipeline::Result r = solve(&rig);
+  ASSERT_TRUE(r.motion);
+  AvatarExportOptions o;
+  o.fps = 12;
+  auto model = build_avatar_model(*r.motion, rig, o);
+  ASSERT_TRUE(model);
+  // Overwrite every rotation key with the engine's own local rotation.
+  const auto times = sample_times(*r.motion, o.fps);
+  std::array<glm::quat, kJointCount> local{};
+  for (std::size_t f = 0; f < times.size(); ++f) {
+    glm::vec3 root;
+    r.motion->sample(0, times[f], {}, local, root);
+    for (const auto& c : model->animations[0].channels) {
+      if (c.target_path != "rotation") continue;
+      const int j = rig.joint_of[static_cast<std::size_t>(c.target_node)];
+      const int acc = model->animations[0].samplers[static_cast<std::size_t>(c.sampler)].output;
+      float* q = const_cast<float*>(element(*model, acc, f, 4));
+      const glm::quat l = local[static_cast<std::size_t>(j)];
+      q[0] = l.x, q[1] = l.y, q[2] = l.z, q[3] = l.w;
+    }
+  }
+  EXPECT_GT(worst_distance(rig, *r.motion, *model, o.fps), 0.3f);
+}
+
+INSTANTIATE_TEST_SUITE_P(Namings, OddRigTest,
+                         ::testing::Values(Naming::mixamo, Naming::unreal, Naming::unity,
+                                           Naming::vrm0));
+
+// The key poses are solved on the avatar's own proportions: a 12% taller avatar's hands and feet
+// are where its own limbs put them, scaled from the default dancer's, not the default dancer's.
+TEST(OddRig, KeyPosesAreSolvedOnTheAvatarsProportions) {
+  TempDir dir;
+  const avatar::Rig tall = load(Naming::mixamo, dir, 1.12f);
+  const auto mt = skeleton::measure(tall.skeleton);
+  const auto md = skeleton::measure(skeleton::default_dancer());
+  EXPECT_NEAR(mt.stave[4] / md.stave[4], 1.12f, 0.01f);  // the shoulder line
+  const pipeline::Result rt = solve(&tall);
+  const pipeline::Result rd = solve(nullptr);
+  ASSERT_TRUE(rt.motion && rd.motion);
+  std::array<glm::quat, kJointCount> lt{}, ld{}, wr{};
+  std::array<glm::vec3, kJointCount> pt{}, pd{};
+  glm::vec3 root_t, root_d;
+  const double t = rt.motion->dancer(0).keys[0].time;  // the first key pose: standing
+  rt.motion->sample(0, t, {}, lt, root_t);
+  rd.motion->sample(0, t, {}, ld, root_d);
+  skeleton::forward(rt.motion->skeleton(), lt, root_t, wr, pt);
+  skeleton::forward(rd.motion->skeleton(), ld, root_d, wr, pd);
+  for (JointId j : kEnds) {
+    const auto i = skeleton::index(j);
+    EXPECT_NEAR(pt[i].y, 1.12f * pd[i].y, 0.02f) << skeleton::name(j);
+  }
+}
+
+// A rig that is not a humanoid: the error names the bones it lacks.
+TEST(OddRig, ANonHumanoidRigIsRefusedNamingTheMissingBones) {
+  tinygltf::Model m;
+  m.asset.version = "2.0";
+  for (int i = 0; i < 8; ++i) {
+    tinygltf::Node n;
+    n.name = "tentacle_" + std::to_string(i);
+    n.translation = {0.0, 0.2, 0.0};
+    if (i < 7) n.children = {i + 1};
+    m.nodes.push_back(n);
+  }
+  m.scenes.resize(1);
+  m.scenes[0].nodes = {0};
+  TempDir dir;
+  const std::string file = (dir.path / "octopus.gltf").string();
+  m.buffers.resize(1);
+  m.buffers[0].data = {0, 0, 0, 0};
+  ASSERT_TRUE(test_support::write_gltf(m, file));
+  const avatar::RigLoad r = avatar::load_rig(file);
+  EXPECT_FALSE(r.rig);
+  EXPECT_NE(r.error.find("octopus.gltf"), std::string::npos) << r.error;
+  EXPECT_NE(r.error.find("not a humanoid"), std::string::npos) << r.error;
+  for (const char* bone : {"hips", "spine", "head", "leftHand", "rightFoot"})
+    EXPECT_NE(r.error.find(bone), std::string::npos) << bone << " in: " << r.error;
+
+  // A humanoid that lacks its hands: only those are named.
+  tinygltf::Model handless = test_support::make_odd_rig(Naming::unreal);
+  for (auto& n : handless.nodes)
+    if (n.name == "hand_l" || n.name == "hand_r") n.name = "paddle";
+  const std::string file2 = (dir.path / "handless.gltf").string();
+  ASSERT_TRUE(test_support::write_gltf(handless, file2));
+  const avatar::RigLoad r2 = avatar::load_rig(file2);
+  EXPECT_FALSE(r2.rig);
+  EXPECT_NE(r2.error.find("no bone for leftHand, rightHand"), std::string::npos) << r2.error;
+  EXPECT_EQ(r2.error.find("leftUpperArm"), std::string::npos) << r2.error;
+}
+
+}  // namespace
+}  // namespace engine::exports
