@@ -554,7 +554,8 @@ TEST_F(GltfLoaderTest, GarbageIsAnError) {
   r = load_gltf_memory(std::span(reinterpret_cast<const std::uint8_t*>(json.data()), json.size()),
                        "empty.gltf");
   EXPECT_FALSE(r.ok());
-  EXPECT_NE(r.error.find("no humanoid bones"), std::string::npos) << r.error;
+  EXPECT_NE(r.error.find("not a humanoid: no bone for hips, spine, head"), std::string::npos)
+      << r.error;
 
   r = load_gltf_memory({}, "nothing.glb");
   EXPECT_FALSE(r.ok());
