@@ -2,7 +2,9 @@
 // test rigs made from the project's avatar with other bone names, large rest rotations, a
 // rotated centimetre armature and a body facing -Z (tests/engine/avatar/odd_rig.hpp, written
 // by write_odd_rig) are exported with `arabesque export --avatar`, played with an
-// AnimationMixer, and their hands and feet compared with `arabesque pose --avatar --fps`.
+// AnimationMixer, and their hands and feet compared with `arabesque pose --avatar --fps`; the
+// viewer's retargeting (web-viewer/js/retarget.js) drives the same rigs with the poses' local
+// rotations, as it does with the room's frames, and is held to the same 3 cm.
 //   ARABESQUE_BIN=build/server/arabesque ODD_RIG=build/tests/engine/avatar/write_odd_rig \
 //     node --test tests/node/avatar.test.mjs
 import { test } from 'node:test';
@@ -14,12 +16,14 @@ import path from 'node:path';
 import { fileURLToPath } from 'node:url';
 import { nodeTextures } from './node-textures.mjs';
 
-let THREE, GLTFLoader;
+let THREE, GLTFLoader, findBones, Retarget;
 try {
   THREE = await import('three');
   ({ GLTFLoader } = await import('three/examples/jsm/loaders/GLTFLoader.js'));
-} catch {
-  console.error('avatar.test: three is missing; run npm ci in tests/node');
+  // the page's module, with web-viewer's own three (npm ci in web-viewer)
+  ({ findBones, Retarget } = await import('../../web-viewer/js/retarget.js'));
+} catch (e) {
+  console.error(`avatar.test: ${e.message}; run npm ci in tests/node and web-viewer`);
   process.exit(process.env.CI ? 1 : 77);
 }
 
@@ -50,16 +54,25 @@ const NAMES = {
             head: 'head' },
 };
 
+// A rig, its export and the engine's poses on it.
+const made = new Map();
+function make(kind) {
+  if (made.has(kind)) return made.get(kind);
+  const rig = path.join(work, `${kind}.gltf`);
+  execFileSync(oddRig, [kind, rig, '1.1']);
+  const out = path.join(work, `${kind}.glb`);
+  execFileSync(bin, ['export', score, '--avatar', rig, '--dancer', 'A', '--fps', String(FPS),
+                     '-o', out], { stdio: ['ignore', 'ignore', 'pipe'] });
+  const poses = JSON.parse(execFileSync(bin, ['pose', score, '--avatar', rig, '--fps',
+                                              String(FPS)], { maxBuffer: 1 << 28 }));
+  made.set(kind, { glb: readFileSync(out), poses });
+  return made.get(kind);
+}
+
 for (const kind of Object.keys(NAMES)) {
   test(`a ${kind} rig with its own rest rotations: hands and feet within 3 cm`, async () => {
-    const rig = path.join(work, `${kind}.gltf`);
-    execFileSync(oddRig, [kind, rig, '1.1']);
-    const out = path.join(work, `${kind}.glb`);
-    execFileSync(bin, ['export', score, '--avatar', rig, '--dancer', 'A', '--fps', String(FPS),
-                       '-o', out], { stdio: ['ignore', 'ignore', 'pipe'] });
-    const poses = JSON.parse(execFileSync(bin, ['pose', score, '--avatar', rig, '--fps',
-                                                String(FPS)], { maxBuffer: 1 << 28 }));
-    const gltf = await parseGlb(readFileSync(out));
+    const { glb, poses } = make(kind);
+    const gltf = await parseGlb(glb);
     assert.equal(gltf.animations.length, 1);
     // The floor the engine stands the avatar on: its lowest bind-pose vertex (the rig faces -Z,
     // so the skeleton's space is the rig's turned by 180 degrees about +Y).
@@ -92,3 +105,44 @@ for (const kind of Object.keys(NAMES)) {
     assert.ok(worst < 0.03, `worst ${(worst * 1000).toFixed(1)} mm`);
   });
 }
+
+const SOURCES = { mixamo: 'Mixamo names', unreal: 'Unreal names' };
+for (const kind of Object.keys(NAMES)) {
+  test(`the viewer drives a ${kind} rig by its rest rotations: hands and feet within 3 cm`, async () => {
+    const { glb, poses } = make(kind);
+    const gltf = await parseGlb(glb); // its rest pose; its own animation is not played
+    const names = poses.skeleton.map((j) => j.name);
+    const joints = poses.skeleton.map((j) => ({ name: j.name,
+      parent: j.parent === null ? null : names.indexOf(j.parent) }));
+    const found = findBones(gltf, names);
+    assert.equal(found.error, undefined);
+    assert.equal(found.source, SOURCES[kind]);
+    assert.equal(found.bones.size, 51, 'every joint found');
+    const retarget = new Retarget(gltf.scene, found.bones, joints);
+    const rot = new Float32Array(4 * names.length);
+    let worst = 0, checked = 0;
+    for (const frame of poses.frames) {
+      const d = frame.dancers.A.joints;
+      names.forEach((n, j) => rot.set(d[n].q, 4 * j));
+      retarget.apply(rot, ...d.hips.p);
+      gltf.scene.updateMatrixWorld(true);
+      for (const joint of Object.keys(NAMES[kind])) {
+        const p = found.bones.get(joint).getWorldPosition(new THREE.Vector3());
+        worst = Math.max(worst, p.distanceTo(new THREE.Vector3(...d[joint].p)));
+        ++checked;
+      }
+    }
+    console.log(`viewer ${kind}: ${checked} positions, worst ${(worst * 1000).toFixed(2)} mm`);
+    assert.ok(checked > 100);
+    assert.ok(worst < 0.03, `worst ${(worst * 1000).toFixed(1)} mm`);
+  });
+}
+
+test('the viewer names the missing bones of a rig that is not a humanoid', async () => {
+  const json = JSON.stringify({ asset: { version: '2.0' }, scene: 0, scenes: [{ nodes: [0] }],
+    nodes: [{ name: 'tentacle_0', children: [1] }, { name: 'tentacle_1', translation: [0, 0.2, 0] }] });
+  const gltf = await new Promise((resolve, reject) =>
+    new GLTFLoader().parse(json, '', resolve, reject));
+  const found = findBones(gltf, ['hips', 'spine', 'head', 'leftHand']);
+  assert.match(found.error, /^not a humanoid: no bone for hips, spine, head, leftUpperArm/);
+});

@@ -3,13 +3,15 @@
 // free orbit, and mirror mode.
 //
 // Poses: each frame gives every joint's rotation relative to its parent, relative to the bind
-// pose; the avatar's bind rotations are identity, so node.quaternion = q, and the root (hips)
-// takes the frame's root translation as its position.
+// pose of a skeleton with identity bind rotations. An avatar is driven through retarget.js (its
+// bones found by VRM, Unity, Mixamo or Unreal names, its rest rotations kept, its hips at the
+// frame's root); the mannequin's bones are that skeleton, so node.quaternion = q.
 import * as THREE from 'three';
 import { GLTFLoader } from 'three/addons/loaders/GLTFLoader.js';
 import { OrbitControls } from 'three/addons/controls/OrbitControls.js';
 import { clone as cloneSkinned } from 'three/addons/utils/SkeletonUtils.js';
 import { samePose, slerpInto } from './playback.js';
+import { findBones, Retarget } from './retarget.js';
 
 // Per dancer: the leotard's colour on the avatar (the page's chips and tabs use a light tint of
 // the same hue, style.css .c0-.c7), and the mannequin's body colour. The leotards are dark and
@@ -246,23 +248,34 @@ export class Studio {
     this.firstPose = true;
     this.dirty = true;
     let template = null;
+    let boneNames = null; // joint -> the template's node name (names are unique in a GLTFLoader scene)
     if (avatarUrl) {
       const gltf = await new GLTFLoader().loadAsync(new URL(avatarUrl, location.href).toString());
+      const found = findBones(gltf, this.jointNames);
+      if (found.error) throw new Error(`${avatarUrl}: ${found.error}`);
       template = gltf.scene;
+      boneNames = new Map([...found.bones].map(([j, o]) => [j, o.name]));
     }
     hello.dancers.forEach((d, i) => {
       const root = template
         ? this.#cloneAvatar(template, LEOTARDS[i % LEOTARDS.length])
         : buildMannequin(hello.skeleton.joints, MANNEQUIN[i % MANNEQUIN.length]);
       const bones = new Map();
-      root.traverse((o) => {
-        if (o.name && !bones.has(o.name)) bones.set(o.name, o);
-      });
+      if (boneNames) {
+        for (const [j, name] of boneNames) bones.set(j, root.getObjectByName(name));
+      } else {
+        root.traverse((o) => {
+          if (o.name && !bones.has(o.name)) bones.set(o.name, o);
+        });
+      }
+      const retarget = boneNames ? new Retarget(root, bones, hello.skeleton.joints) : null;
       root.visible = false; // until its first frame
       const shadow = blobShadow();
       shadow.visible = false;
       this.world.add(root, shadow);
-      this.dancers.push({ id: d.id, root, bones, hips: bones.get('hips'), shadow, nodes: this.jointNames.map((n) => bones.get(n) || null) });
+      this.dancers.push({ id: d.id, root, bones, hips: bones.get('hips'), shadow, retarget,
+        pose: new Float32Array(4 * this.jointNames.length),
+        nodes: this.jointNames.map((n) => bones.get(n) || null) });
     });
     // samples applied while the avatar loaded moved no figure: the next one must
     this.lastSample = null;
@@ -307,15 +320,16 @@ export class Studio {
       const t = rb === ra ? 0 : s.alpha;
       const qa = ra.rotations, qb = rb.rotations;
       for (let j = 0; j < d.nodes.length; j++) {
-        const node = d.nodes[j];
-        if (!node) continue;
         slerpInto(qa, qb, 4 * j, t, this.q);
-        node.quaternion.set(this.q[0], this.q[1], this.q[2], this.q[3]);
+        d.pose.set(this.q, 4 * j);
+        const node = d.nodes[j];
+        if (node && !d.retarget) node.quaternion.set(this.q[0], this.q[1], this.q[2], this.q[3]);
       }
       const x = ra.root[0] + (rb.root[0] - ra.root[0]) * t;
       const y = ra.root[1] + (rb.root[1] - ra.root[1]) * t;
       const z = ra.root[2] + (rb.root[2] - ra.root[2]) * t;
-      if (d.hips) d.hips.position.set(x, y, z);
+      if (d.retarget) d.retarget.apply(d.pose, x, y, z);
+      else if (d.hips) d.hips.position.set(x, y, z);
       d.shadow.position.set(x, 0.006, z);
       d.shadow.scale.setScalar(Math.max(0.55, 1.1 - Math.max(0, y - 0.9)));
       d.root.visible = d.shadow.visible = true;
