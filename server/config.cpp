@@ -48,6 +48,11 @@ const char* const kServeUsage =
     "  --bundled DIR    example scores (*.bmn) loaded at start-up; invalid ones are skipped\n"
     "                   with a log line (ARABESQUE_BUNDLED; default ./scores)\n"
     "  --web DIR        the viewer's files served at / (ARABESQUE_WEB; default ./web-viewer)\n"
+    "  --avatar FILE    your own avatar (a glTF, GLB or VRM humanoid: VRM 0/1, Mixamo, Unity or\n"
+    "                   Unreal bone names) for every room and export: the poses are solved on\n"
+    "                   its proportions, tablets draw it (/api/avatar.glb) and GLB exports are\n"
+    "                   it animated (ARABESQUE_AVATAR; default: the generated dancer). A file\n"
+    "                   that is not a humanoid stops the start with the bones it lacks\n"
     "  --threads N      I/O threads, 1-64 (ARABESQUE_THREADS; default 2)\n"
     "  --max-db-mib N   storage quota: writes past it answer 507 (ARABESQUE_MAX_DB_MIB;\n"
     "                   default none)\n"
@@ -112,7 +117,8 @@ Config parse_config(int argc, char** argv, int first,
                             {"--threads", "ARABESQUE_THREADS", {}},
                             {"--max-db-mib", "ARABESQUE_MAX_DB_MIB", {}},
                             {"--store", "ARABESQUE_STORE", {}},
-                            {"--room-expiry", "ARABESQUE_ROOM_EXPIRY", {}}};
+                            {"--room-expiry", "ARABESQUE_ROOM_EXPIRY", {}},
+                            {"--avatar", "ARABESQUE_AVATAR", {}}};
   for (auto& x : s)
     if (const char* v = getenv(x.env)) x.value = v;
   if (const char* v = getenv("ARABESQUE_ORIGIN")) {
@@ -240,6 +246,7 @@ Config parse_config(int argc, char** argv, int first,
   }
   c.bundled_dir = get("--bundled") ? *get("--bundled") : default_folder("scores");
   c.web_dir = get("--web") ? *get("--web") : default_folder("web-viewer");
+  if (get("--avatar")) c.avatar = *get("--avatar");
   if (c.error.empty() && c.token.empty() && !c.no_token && !is_loopback_host(c.host))
     c.error = "binding " + c.host +
               " (not a loopback address) needs --token T (or ARABESQUE_TOKEN); give --no-token "

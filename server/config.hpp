@@ -24,6 +24,8 @@ struct Config {
   bool no_token = false;             // explicitly allow a non-loopback bind without a token
   std::string bundled_dir;           // example scores loaded at start-up (*.bmn)
   std::string web_dir;               // the viewer's static files
+  std::string avatar;                // --avatar FILE: the rooms' and exports' avatar; empty:
+                                     // the generated default dancer
   int threads = 2;                   // I/O threads (1..64)
   std::uint64_t max_db_bytes = 0;    // storage quota for the SQLite database; 0: none
   std::string store;                 // a postgresql:// URI; empty: SQLite in data_dir

@@ -108,7 +108,28 @@ int serve(int argc, char** argv, int first) {
   net::io_context& ioc = pool.context(0);  // signals, the drain and the acceptor
   // signals first, so that a signal during start-up is not lost
   net::signal_set signals(ioc, SIGINT, SIGTERM);
+  std::shared_ptr<const engine::avatar::Rig> avatar;
+  std::string avatar_glb;
+  if (!config.avatar.empty()) {
+    engine::avatar::RigLoad r = engine::avatar::load_rig(config.avatar);
+    if (!r.rig) {
+      std::cerr << "arabesque serve: cannot use the avatar: " << r.error << "\n";
+      return 1;
+    }
+    for (const auto& w : r.rig->warnings)
+      std::cerr << "arabesque serve: avatar " << config.avatar << ": " << w << "\n";
+    const auto bytes = engine::avatar::write_rig_glb(r.rig->model);
+    if (bytes.empty()) {
+      std::cerr << "arabesque serve: cannot use the avatar " << config.avatar
+                << ": the GLB writer failed\n";
+      return 1;
+    }
+    avatar_glb.assign(bytes.begin(), bytes.end());
+    avatar = std::make_shared<const engine::avatar::Rig>(std::move(*r.rig));
+  }
   Service service(config, std::move(store), pool);
+  service.avatar = std::move(avatar);
+  service.avatar_glb = std::move(avatar_glb);
   if (!config.store.empty()) {
     // the shared mode: rooms live in their rows, every instance hears their changes
     service.scale_out =

@@ -57,7 +57,7 @@ Service::~Service() = default;
 
 std::shared_ptr<const scores::Compiled> Service::compiled(const storage::Revision& r) {
   if (auto c = cache.find(r.id, r.revision)) return c;
-  auto result = scores::compile(r.text, r.id + ".bmn");
+  auto result = scores::compile(r.text, r.id + ".bmn", body());
   if (!result.compiled) return nullptr;
   cache.put(r.id, r.revision, result.compiled);
   return result.compiled;
@@ -101,7 +101,7 @@ void load_bundled(Service& s) {
       id.push_back(ok || (c >= 'A' && c <= 'Z') ? lc : '-');
     }
     id.resize(std::min<std::size_t>(id.size(), http::kMaxIdBytes));
-    auto r = scores::compile(text, path.filename().string());
+    auto r = scores::compile(text, path.filename().string(), s.body());
     if (!r.compiled) {
       std::cerr << "arabesque serve: skipping bundled score " << path.string() << ": "
                 << (r.errors.empty() ? "invalid" : r.errors.front().format())

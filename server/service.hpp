@@ -11,6 +11,7 @@
 #include <optional>
 #include <string>
 
+#include "engine/avatar/rig.hpp"
 #include "server/config.hpp"
 #include "server/io_pool.hpp"
 #include "server/metrics.hpp"
@@ -55,6 +56,12 @@ struct Service {
   CompiledCache cache;
   std::atomic<bool> draining{false};
   std::atomic<int> exports_running{0};  // exports being written (http/api.hpp)
+  // serve --avatar: the rig every score is solved on and exported into, and its GLB (what
+  // /api/avatar.glb serves); null / empty: the generated default dancer. Set once by serve()
+  // before the listener starts.
+  std::shared_ptr<const engine::avatar::Rig> avatar;
+  std::string avatar_glb;
+  const engine::skeleton::Skeleton* body() const { return avatar ? &avatar->skeleton : nullptr; }
   // The shared mode (--store postgresql://): room rows shared by the instances; null with
   // SQLite. Set once by serve() before the listener starts; declared last, so it goes first.
   std::unique_ptr<ScaleOut> scale_out;

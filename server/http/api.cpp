@@ -15,6 +15,7 @@
 #include <nlohmann/json.hpp>
 
 #include "engine/avatar/avatar.hpp"
+#include "engine/exports/avatar_export.hpp"
 #include "engine/exports/bvh_export.hpp"
 #include "engine/exports/frame_grid.hpp"
 #include "engine/exports/gltf_export.hpp"
@@ -212,7 +213,7 @@ std::optional<Response> compile_body(Service& s, const Request& req, scores::Com
   if (!media_type_is(req, "text/plain"))
     return problem_for(req, 415, "Unsupported Media Type",
                        "send the score's BMN text as text/plain");
-  out = scores::compile(req.body(), "untitled.bmn");
+  out = scores::compile(req.body(), "untitled.bmn", s.body());
   if (out.compiled) return std::nullopt;
   s.metrics.submissions_rejected++;
   json errors = json::array();
@@ -718,7 +719,7 @@ Response respond(Service& s, const Request& req, const Match& m) {
         const double fps = opts.fps;
         const std::size_t dancers =
             m.route == Route::score_export_glb
-                ? (opts.dancer ? 1 : c->motion.dancer_count())
+                ? (opts.dancer || s.avatar ? 1 : c->motion.dancer_count())
                 : 1;
         const double frames =
             static_cast<double>(engine::exports::last_frame(c->motion.duration(), fps) + 1) *
@@ -744,6 +745,18 @@ Response respond(Service& s, const Request& req, const Match& m) {
         }
         const std::string base = "attachment; filename=\"" + r.id + "-r" +
                                  std::to_string(r.revision);
+        if (m.route == Route::score_export_glb && s.avatar) {
+          // serve --avatar: that avatar animated, one dancer (?dancer=ID, else the first)
+          engine::exports::AvatarExportOptions o;
+          o.fps = fps;
+          o.dancer = opts.dancer.value_or(0);
+          const auto bytes = engine::exports::export_avatar_glb(c->motion, *s.avatar, o);
+          if (!glb_complete(bytes))
+            return problem_for(req, 500, "Internal Server Error", "the GLB could not be written");
+          Response res = make(200, req, std::string(bytes.begin(), bytes.end()), "model/gltf-binary");
+          res.set(bhttp::field::content_disposition, base + ".glb\"");
+          return res;
+        }
         if (m.route == Route::score_export_glb) {
           engine::exports::GltfExportOptions o;
           o.fps = fps;
@@ -765,6 +778,11 @@ Response respond(Service& s, const Request& req, const Match& m) {
         return res;
       }
       case Route::avatar: {
+        if (s.avatar) {  // serve --avatar: the rig as loaded, one GLB
+          Response res = make(200, req, s.avatar_glb, "model/gltf-binary");
+          res.set(bhttp::field::cache_control, "no-cache");
+          return res;
+        }
         // the default dancer, built once (thread-safe static initialization)
         static const std::string glb = [] {
           const auto bytes = engine::avatar::build_glb(engine::skeleton::default_dancer());

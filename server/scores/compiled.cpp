@@ -38,7 +38,8 @@ std::size_t estimated_motion_bytes(const motion::Motion& m) {
   return keys * kBytesPerKey + pairs.size() * kBytesPerPair;
 }
 
-CompileResult compile(std::string_view text, std::string_view file_name) {
+CompileResult compile(std::string_view text, std::string_view file_name,
+                      const skeleton::Skeleton* body) {
   CompileResult out;
   auto parsed = score::parse(text, file_name);
   if (!parsed.score) {
@@ -58,7 +59,9 @@ CompileResult compile(std::string_view text, std::string_view file_name) {
     out.errors.push_back(std::move(d));
     return out;
   }
-  pipeline::Result r = pipeline::run(std::move(*parsed.score));
+  pipeline::Options o;
+  o.skeleton = body;
+  pipeline::Result r = pipeline::run(std::move(*parsed.score), o);
   if (!r.ok()) {
     out.errors = std::move(r.errors);
     return out;

@@ -63,6 +63,8 @@ inline constexpr std::size_t kBytesPerPair = 4600;
 inline constexpr std::uint32_t kMaxBars = 10000;
 
 // `file_name` names the score in diagnostics and is its default title (without extension).
-CompileResult compile(std::string_view text, std::string_view file_name);
+// `body`: the skeleton the rules solve on (serve --avatar's); null: the default dancer.
+CompileResult compile(std::string_view text, std::string_view file_name,
+                      const engine::skeleton::Skeleton* body = nullptr);
 
 }  // namespace server::scores

@@ -77,6 +77,13 @@ if(NODE_EXECUTABLE)
       ENVIRONMENT "ARABESQUE_BIN=$<TARGET_FILE:arabesque>"
       LABELS "server;node" TIMEOUT 120)
   endforeach()
+  # serve --avatar: a test rig (tests/engine/avatar/write_odd_rig) for every room and export
+  add_test(NAME server_js_avatar
+           COMMAND ${NODE_EXECUTABLE} --test ${CMAKE_CURRENT_SOURCE_DIR}/js/avatar.test.mjs
+           WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+  set_tests_properties(server_js_avatar PROPERTIES
+    ENVIRONMENT "ARABESQUE_BIN=$<TARGET_FILE:arabesque>;ODD_RIG=$<TARGET_FILE:write_odd_rig>"
+    LABELS "server;node" TIMEOUT 120)
   # the rooms suite once more on the PostgreSQL store (skipped without the binaries)
   add_test(NAME server_js_rooms_pg
            COMMAND ${NODE_EXECUTABLE} --test ${CMAKE_CURRENT_SOURCE_DIR}/js/rooms.test.mjs
