@@ -10,6 +10,13 @@ if(NODE_EXECUTABLE)
   set_tests_properties(viewer_e2e PROPERTIES
     ENVIRONMENT "ARABESQUE_BIN=$<TARGET_FILE:arabesque>"
     LABELS "viewer;node;long" TIMEOUT 300 RUN_SERIAL TRUE)
+  # serve --avatar: a test rig drawn by the page, its hands and feet where the engine put them
+  add_test(NAME viewer_avatar
+           COMMAND ${NODE_EXECUTABLE} --test ${CMAKE_CURRENT_SOURCE_DIR}/avatar.test.mjs
+           WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+  set_tests_properties(viewer_avatar PROPERTIES
+    ENVIRONMENT "ARABESQUE_BIN=$<TARGET_FILE:arabesque>;ODD_RIG=$<TARGET_FILE:write_odd_rig>"
+    LABELS "viewer;node" TIMEOUT 120 RUN_SERIAL TRUE)
 endif()
 
 # Key poses of every bundled score drawn from the audience and the side with the default

@@ -21,8 +21,9 @@ const ARGS = [
 ];
 
 /** Resolves to {server, browser, web, stop()}; stop() closes the browser and the server.
- * `args`: more Chromium flags (the music test allows autoplay this way). */
-export async function startStudio({ bundled = join(repo, 'scores'), args = [] } = {}) {
+ * `args`: more Chromium flags (the music test allows autoplay this way); `serve`: more
+ * `arabesque serve` flags (the avatar test gives --avatar). */
+export async function startStudio({ bundled = join(repo, 'scores'), args = [], serve = [] } = {}) {
   const vendor = join(repo, 'web-viewer', 'vendor', 'three', 'three.module.js');
   if (!existsSync(vendor)) throw new Error('web-viewer/vendor is missing: run `npm ci` in web-viewer/ (scripts/setup.sh does)');
   const web = mkdtempSync(join(tmpdir(), 'arabesque-viewer-web-'));
@@ -39,7 +40,7 @@ export async function startStudio({ bundled = join(repo, 'scores'), args = [] } 
     });
     mkdirSync(join(web, 'avatars'), { recursive: true });
     execFileSync(process.env.ARABESQUE_BIN, ['avatar', '-o', join(web, 'avatars', 'default.glb')]);
-    studio.server = await startServer([], { bundled, web });
+    studio.server = await startServer(serve, { bundled, web });
     studio.browser = await chromium.launch({ executablePath: CHROMIUM, headless: true, args: [...ARGS, ...args] });
   } catch (e) {
     await studio.stop();
