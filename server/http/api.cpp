@@ -244,9 +244,12 @@ std::string inline_script_hashes(std::string_view html) {
   return out;
 }
 
+// connect-src allows blob: and data: because GLTFLoader fetches a GLB's embedded images (an
+// avatar's textures, the generated dancer's costume) through blob: URLs the page made itself,
+// and a .gltf's data: URIs through fetch.
 std::string content_security_policy(const std::string& script_hashes) {
   return "default-src 'self'; script-src 'self'" + script_hashes +
-         "; style-src 'self'; img-src 'self' data: blob:; connect-src 'self'; "
+         "; style-src 'self'; img-src 'self' data: blob:; connect-src 'self' blob: data:; "
          "media-src 'self' blob:; worker-src 'self' blob:; object-src 'none'; base-uri 'none'; "
          "form-action 'self'; frame-ancestors 'none'";
 }
