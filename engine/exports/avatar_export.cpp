@@ -19,6 +19,70 @@ bool same_body(const skeleton::Skeleton& a, const skeleton::Skeleton& b) {
   return true;
 }
 
+// Removes the file's own animations and the accessors and buffer views only they used (their
+// bytes stay in the buffer, unreferenced), renumbering every reference to the ones kept.
+void drop_animations(tinygltf::Model& m) {
+  std::vector<char> anim_acc(m.accessors.size(), 0), used_acc(m.accessors.size(), 0);
+  auto mark = [](std::vector<char>& v, int i) {
+    if (i >= 0 && static_cast<std::size_t>(i) < v.size()) v[static_cast<std::size_t>(i)] = 1;
+  };
+  for (const auto& a : m.animations)
+    for (const auto& s : a.samplers) mark(anim_acc, s.input), mark(anim_acc, s.output);
+  m.animations.clear();
+  for (const auto& mesh : m.meshes)
+    for (const auto& p : mesh.primitives) {
+      mark(used_acc, p.indices);
+      for (const auto& [k, v] : p.attributes) mark(used_acc, v);
+      for (const auto& t : p.targets)
+        for (const auto& [k, v] : t) mark(used_acc, v);
+    }
+  for (const auto& skin : m.skins) mark(used_acc, skin.inverseBindMatrices);
+  std::vector<int> acc_map(m.accessors.size(), -1);
+  std::vector<tinygltf::Accessor> kept;
+  std::vector<char> dropped_view(m.bufferViews.size(), 0), used_view(m.bufferViews.size(), 0);
+  for (std::size_t i = 0; i < m.accessors.size(); ++i) {
+    if (anim_acc[i] && !used_acc[i]) {
+      mark(dropped_view, m.accessors[i].bufferView);
+      continue;
+    }
+    acc_map[i] = static_cast<int>(kept.size());
+    kept.push_back(std::move(m.accessors[i]));
+  }
+  m.accessors = std::move(kept);
+  auto remap_acc = [&](int& i) {
+    if (i >= 0 && static_cast<std::size_t>(i) < acc_map.size()) i = acc_map[static_cast<std::size_t>(i)];
+  };
+  for (auto& mesh : m.meshes)
+    for (auto& p : mesh.primitives) {
+      remap_acc(p.indices);
+      for (auto& [k, v] : p.attributes) remap_acc(v);
+      for (auto& t : p.targets)
+        for (auto& [k, v] : t) remap_acc(v);
+    }
+  for (auto& skin : m.skins) remap_acc(skin.inverseBindMatrices);
+  for (const auto& a : m.accessors) {
+    mark(used_view, a.bufferView);
+    if (a.sparse.isSparse) mark(used_view, a.sparse.indices.bufferView), mark(used_view, a.sparse.values.bufferView);
+  }
+  for (const auto& img : m.images) mark(used_view, img.bufferView);
+  std::vector<int> view_map(m.bufferViews.size(), -1);
+  std::vector<tinygltf::BufferView> views;
+  for (std::size_t i = 0; i < m.bufferViews.size(); ++i) {
+    if (dropped_view[i] && !used_view[i]) continue;
+    view_map[i] = static_cast<int>(views.size());
+    views.push_back(std::move(m.bufferViews[i]));
+  }
+  m.bufferViews = std::move(views);
+  auto remap_view = [&](int& i) {
+    if (i >= 0 && static_cast<std::size_t>(i) < view_map.size()) i = view_map[static_cast<std::size_t>(i)];
+  };
+  for (auto& a : m.accessors) {
+    remap_view(a.bufferView);
+    if (a.sparse.isSparse) remap_view(a.sparse.indices.bufferView), remap_view(a.sparse.values.bufferView);
+  }
+  for (auto& img : m.images) remap_view(img.bufferView);
+}
+
 }  // namespace
 
 std::optional<tinygltf::Model> build_avatar_model(const motion::Motion& m, const avatar::Rig& rig,
@@ -26,7 +90,7 @@ std::optional<tinygltf::Model> build_avatar_model(const motion::Motion& m, const
   if (o.dancer >= m.dancer_count() || !same_body(m.skeleton(), rig.skeleton)) return std::nullopt;
   const double fps = o.fps > 0.0 && std::isfinite(o.fps) ? o.fps : 30.0;
   tinygltf::Model model = rig.model;
-  model.animations.clear();
+  drop_animations(model);
   if (model.scenes.empty()) {
     tinygltf::Scene scene;
     for (std::size_t i = 0; i < rig.parent.size(); ++i)

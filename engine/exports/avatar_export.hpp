@@ -3,7 +3,8 @@
 //
 // The file is the avatar's own glTF (its nodes, names, meshes, skins, materials, images and
 // extensions, a VRM's VRMC_vrm or VRM included), with every buffer merged into the GLB's one
-// BIN chunk, its own animations replaced by one animation named with the dancer's id:
+// BIN chunk, its own animations replaced (with the accessors and buffer views only they used)
+// by one animation named with the dancer's id:
 // - one LINEAR "rotation" channel for every node the rig maps to a joint (the retargeted local
 //   rotation of rig.hpp, which keeps the node's rest rotation), and one LINEAR "translation"
 //   channel on the hips node; nodes that are not mapped are not animated and keep their rest

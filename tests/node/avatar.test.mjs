@@ -16,10 +16,12 @@ import path from 'node:path';
 import { fileURLToPath } from 'node:url';
 import { nodeTextures } from './node-textures.mjs';
 
-let THREE, GLTFLoader, findBones, Retarget;
+let THREE, GLTFLoader, findBones, Retarget, VRMLoaderPlugin, validator;
 try {
   THREE = await import('three');
   ({ GLTFLoader } = await import('three/examples/jsm/loaders/GLTFLoader.js'));
+  ({ VRMLoaderPlugin } = await import('@pixiv/three-vrm'));
+  validator = (await import('gltf-validator')).default;
   // the page's module, with web-viewer's own three (npm ci in web-viewer)
   ({ findBones, Retarget } = await import('../../web-viewer/js/retarget.js'));
 } catch (e) {
@@ -145,4 +147,31 @@ test('the viewer names the missing bones of a rig that is not a humanoid', async
     new GLTFLoader().parse(json, '', resolve, reject));
   const found = findBones(gltf, ['hips', 'spine', 'head', 'leftHand']);
   assert.match(found.error, /^not a humanoid: no bone for hips, spine, head, leftUpperArm/);
+});
+
+// A VRM 1.0 avatar (the project's own one-dancer export is one) brought back with --avatar: the
+// file stays a VRM that @pixiv/three-vrm loads, animated (its own animation and the data only
+// that used are gone), and the Khronos validator reports nothing but that it does not know VRMC_vrm.
+test('a VRM avatar stays a VRM: three-vrm loads the export, the validator reports nothing', async () => {
+  const vrmFile = path.join(work, 'own.vrm');
+  execFileSync(bin, ['export', path.join(root, 'tests/engine/exports/data/solo.bmn'), '--format', 'glb',
+                     '-o', vrmFile], { stdio: ['ignore', 'ignore', 'pipe'] });
+  const out = path.join(work, 'own-duet.glb');
+  execFileSync(bin, ['export', score, '--avatar', vrmFile, '--dancer', 'D', '-o', out],
+    { stdio: ['ignore', 'ignore', 'pipe'] });
+  const bytes = readFileSync(out);
+  const report = await validator.validateBytes(new Uint8Array(bytes), { maxIssues: 0 });
+  // the one info the validator gives any VRM: it does not know the VRMC_vrm extension
+  const issues = report.issues.messages.filter((m) => !(m.code === 'UNSUPPORTED_EXTENSION' &&
+    /VRMC_vrm/.test(m.message)));
+  assert.deepEqual(issues.map((m) => `${m.code} ${m.pointer}`), []);
+  const buf = bytes.buffer.slice(bytes.byteOffset, bytes.byteOffset + bytes.byteLength);
+  const loader = new GLTFLoader().register(nodeTextures(THREE));
+  loader.register((parser) => new VRMLoaderPlugin(parser));
+  const gltf = await new Promise((resolve, reject) => loader.parse(buf, '', resolve, reject));
+  const vrm = gltf.userData.vrm;
+  assert.ok(vrm, 'three-vrm recognises the file');
+  assert.ok(vrm.humanoid.getRawBoneNode('leftHand'));
+  assert.equal(gltf.animations.length, 1);
+  assert.equal(gltf.animations[0].name, 'D');
 });
