@@ -39,7 +39,8 @@ json state_object(const RoomState& s) {
            {{"weight", optional_number(s.effort.weight)},
             {"time", optional_number(s.effort.time)},
             {"space", optional_number(s.effort.space)}}},
-          {"dancers", s.dancers}};
+          {"dancers", s.dancers},
+          {"music_aloud", aloud_name(s.music_aloud)}};
 }
 
 std::string dump(const json& j) { return j.dump(-1, ' ', false, json::error_handler_t::replace); }
@@ -211,6 +212,14 @@ ControlBody parse_body(const json& obj, std::string_view type) {
     }
     return c;
   }
+  if (type == "music_aloud") {
+    only_fields(obj, type, {"tablets"});
+    const json& v = required(obj, type, "tablets");
+    if (!v.is_string()) fail(ErrorCode::wrong_type, "\"tablets\" must be a string");
+    const auto a = aloud_from_name(v.get_ref<const std::string&>());
+    if (!a) fail(ErrorCode::out_of_range, "\"tablets\" must be \"conductor\", \"all\" or \"none\"");
+    return MusicAloud{*a};
+  }
   fail(ErrorCode::unknown_type, "unknown message type " + field_name(type));
 }
 
@@ -291,13 +300,31 @@ std::string_view error_name(ErrorCode c) noexcept {
   return "unknown";
 }
 
+std::string_view aloud_name(Aloud a) noexcept {
+  switch (a) {
+    case Aloud::conductor:
+      return "conductor";
+    case Aloud::all:
+      return "all";
+    case Aloud::none:
+      return "none";
+  }
+  return "conductor";
+}
+
+std::optional<Aloud> aloud_from_name(std::string_view name) noexcept {
+  for (Aloud a : {Aloud::conductor, Aloud::all, Aloud::none})
+    if (aloud_name(a) == name) return a;
+  return std::nullopt;
+}
+
 std::string_view role_name(Role r) noexcept {
   return r == Role::conductor ? "conductor" : "viewer";
 }
 
 std::string_view control_type(const ControlBody& b) noexcept {
-  static constexpr std::string_view kNames[] = {"play", "pause",  "seek",  "tempo",
-                                                "loop", "effort", "choose"};
+  static constexpr std::string_view kNames[] = {"play", "pause",  "seek",   "tempo",
+                                                "loop", "effort", "choose", "music_aloud"};
   static_assert(std::size(kNames) == std::variant_size_v<ControlBody>);
   return kNames[b.index()];
 }
@@ -394,7 +421,8 @@ std::string control_json(const Control& c) {
                           j["time"] = optional_number(e.effort.time);
                           j["space"] = optional_number(e.effort.space);
                         },
-                        [&](const Choose& ch) { j["ids"] = ch.ids; }},
+                        [&](const Choose& ch) { j["ids"] = ch.ids; },
+                        [&](const MusicAloud& m) { j["tablets"] = aloud_name(m.tablets); }},
              c.body);
   return dump(j);
 }
@@ -452,7 +480,8 @@ std::optional<Error> check_control(const Control& c, std::span<const Bar> bars, 
               if (!known) return Error{ErrorCode::unknown_dancer, "no dancer " + field_name(id)};
             }
             return std::nullopt;
-          }},
+          },
+          [](const MusicAloud&) -> Result { return std::nullopt; }},
       c.body);
 }
 

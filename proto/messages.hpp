@@ -76,6 +76,14 @@ struct EffortOverride {
   bool operator==(const EffortOverride&) const = default;
 };
 
+// Which tablets of the room play its music (or the metronome) aloud by default: every one, the
+// conductor's only (the one on the studio's speakers, typically), or none. Each tablet's own
+// Sound switch overrides it on that tablet (web-viewer/README.md, "Music").
+enum class Aloud { conductor, all, none };
+
+std::string_view aloud_name(Aloud a) noexcept;  // "conductor" | "all" | "none"
+std::optional<Aloud> aloud_from_name(std::string_view name) noexcept;
+
 struct RoomState {
   std::uint64_t seq = 0;    // increases by 1 with every change of the state
   std::uint64_t at_us = 0;  // CLOCK_REALTIME (us) at which `time` was taken
@@ -85,6 +93,7 @@ struct RoomState {
   std::optional<LoopRange> loop;
   EffortOverride effort;
   std::vector<std::string> dancers;  // chosen dancers (ids), in the hello's dancers order
+  Aloud music_aloud = Aloud::conductor;
 };
 
 // ---- hello -----------------------------------------------------------------------------
@@ -174,8 +183,11 @@ struct Effort {
 struct Choose {
   std::vector<std::string> ids;  // unique, at most kMaxFrameDancers (255)
 };
+struct MusicAloud {
+  Aloud tablets = Aloud::conductor;
+};
 
-using ControlBody = std::variant<Play, Pause, Seek, Tempo, Loop, Effort, Choose>;
+using ControlBody = std::variant<Play, Pause, Seek, Tempo, Loop, Effort, Choose, MusicAloud>;
 
 // A visitor made of one lambda per message: std::visit(Exhaustive{[](const Play&) {...}, ...},
 // body). Used wherever a control message is handled, so that a message added to ControlBody

@@ -188,7 +188,9 @@ const FIELDS = {
   loop: ['from_bar', 'to_bar', 'off'],
   effort: ['weight', 'time', 'space'],
   choose: ['ids'],
+  music_aloud: ['tablets'],
 };
+const ALOUD = ['conductor', 'all', 'none'];
 
 class ControlError extends Error {
   constructor(error, message) {
@@ -287,6 +289,11 @@ export function validateControl(m) {
         }
         break;
       }
+      case 'music_aloud':
+        if (!has('tablets')) fail('bad_message', 'music_aloud needs "tablets"');
+        if (typeof m.tablets !== 'string') fail('wrong_type', '"tablets" must be a string');
+        if (!ALOUD.includes(m.tablets)) fail('out_of_range', '"tablets" must be "conductor", "all" or "none"');
+        break;
       default:
         break;
     }
@@ -349,6 +356,8 @@ export const control = Object.freeze({
   effort: ({ weight = null, time = null, space = null } = {}, id) =>
     build({ type: 'effort', ...(id !== undefined ? { id } : {}), weight, time, space }),
   choose: (ids, id) => build({ type: 'choose', ...(id !== undefined ? { id } : {}), ids: [...ids] }),
+  /** Which tablets play the music aloud by default: 'conductor' | 'all' | 'none'. */
+  musicAloud: (tablets, id) => build({ type: 'music_aloud', ...(id !== undefined ? { id } : {}), tablets }),
 });
 
 /**

@@ -417,6 +417,8 @@ void controls() {
       {"choose", R"({"type":"choose","ids":["A","B"]})", 0},
       {"choose_none", R"({"type":"choose","ids":[]})", 0},
       {"whitespace", " \n{ \"type\" : \"play\" }\t", 0},
+      {"music_aloud_all", R"({"type":"music_aloud","tablets":"all","id":3})", 0},
+      {"music_aloud_none", R"({"type":"music_aloud","tablets":"none"})", 0},
       // bad_message
       {"not_json", "play", 4000},
       {"empty", "", 4000},
@@ -434,6 +436,7 @@ void controls() {
       {"tempo_missing_factor", R"({"type":"tempo"})", 4000},
       {"loop_missing_to", R"({"type":"loop","from_bar":2})", 4000},
       {"loop_off_and_range", R"({"type":"loop","off":true,"from_bar":1,"to_bar":2})", 4000},
+      {"music_aloud_missing", R"({"type":"music_aloud"})", 4000},
       {"choose_duplicate", R"({"type":"choose","ids":["A","A"]})", 4000},
       {"too_deep", R"({"type":"choose","ids":[[[[[[[[["A"]]]]]]]]]})", 4000},
       {"too_long", "{\"type\":\"play\",\"id\":\"" + std::string(8200, 'x') + "\"}", 4000},
@@ -443,6 +446,7 @@ void controls() {
       // unknown_field
       {"play_extra_field", R"({"type":"play","time":1})", 4002},
       {"tempo_extra_field", R"({"type":"tempo","factor":1,"speed":2})", 4002},
+      {"music_aloud_extra_field", R"({"type":"music_aloud","tablets":"all","volume":1})", 4002},
       // wrong_type
       {"type_not_string", R"({"type":1})", 4003},
       {"tempo_string", R"({"type":"tempo","factor":"1"})", 4003},
@@ -455,6 +459,7 @@ void controls() {
       {"choose_number_id", R"({"type":"choose","ids":[1]})", 4003},
       {"id_float", R"({"type":"play","id":1.5})", 4003},
       {"id_object", R"({"type":"play","id":{}})", 4003},
+      {"music_aloud_bool", R"({"type":"music_aloud","tablets":true})", 4003},
       // out_of_range
       {"tempo_low", R"({"type":"tempo","factor":0.2499})", 4004},
       {"tempo_high", R"({"type":"tempo","factor":1.5001})", 4004},
@@ -472,6 +477,8 @@ void controls() {
       {"id_negative", R"({"type":"play","id":-1})", 4004},
       {"id_too_big", R"({"type":"play","id":9007199254740992})", 4004},
       {"id_empty_string", R"({"type":"play","id":""})", 4004},
+      {"music_aloud_unknown", R"({"type":"music_aloud","tablets":"viewers"})", 4004},
+      {"music_aloud_case", R"({"type":"music_aloud","tablets":"All"})", 4004},
   };
   ordered_json out = ordered_json::array();
   for (const ControlCase& c : cases) {

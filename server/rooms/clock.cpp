@@ -116,7 +116,8 @@ Clock::Applied Clock::apply(const proto::ControlBody& body, std::uint64_t now_us
               if (std::find(m.ids.begin(), m.ids.end(), d.id) != m.ids.end()) ids.push_back(d.id);
             if (ids != state_.dancers) a.discontinuity = true;
             state_.dancers = std::move(ids);
-          }},
+          },
+          [&](const proto::MusicAloud& m) { state_.music_aloud = m.tablets; }},
       body);
   return a;
 }

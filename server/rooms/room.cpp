@@ -29,6 +29,7 @@ Room::Room(net::any_io_executor ex, std::string id, proto::ScoreRef score,
       clock_(compiled_->timeline, std::move(state)),
       relay_(std::move(relay)),
       sample_(engine::skeleton::kJointCount),
+      info_aloud_(clock_.state().music_aloud),
       created_us_(created_us) {}
 
 std::uint64_t Room::now_us() const { return realtime_us(); }
@@ -214,6 +215,7 @@ void Room::reply_error(std::shared_ptr<Peer> to, proto::Error e, proto::ClientId
 }
 
 void Room::broadcast_state(const Peer* sender, const proto::ClientId& id) {
+  update_info();
   auto plain = std::make_shared<const std::string>(proto::state_json(clock_.state()));
   std::shared_ptr<const std::string> reply;
   if (sender) reply = std::make_shared<const std::string>(proto::state_json(clock_.state(), id));
@@ -236,11 +238,12 @@ void Room::close(std::uint16_t code, std::string reason) {
 void Room::update_info() {
   std::lock_guard lock(info_mu_);
   info_clients_ = members_.size();
+  info_aloud_ = clock_.state().music_aloud;
 }
 
 RoomInfo Room::info() const {
   std::lock_guard lock(info_mu_);
-  return RoomInfo{id_, score_, tick_rate_, info_clients_, created_us_};
+  return RoomInfo{id_, score_, tick_rate_, info_clients_, created_us_, info_aloud_};
 }
 
 }  // namespace server::rooms

@@ -57,6 +57,7 @@ struct RoomInfo {
   double tick_rate = 60.0;
   std::size_t clients = 0;
   std::int64_t created_us = 0;
+  proto::Aloud music_aloud = proto::Aloud::conductor;  // the state's (GET /api/rooms/{id})
 };
 
 inline constexpr std::size_t kMaxClientsPerRoom = 64;
@@ -82,7 +83,8 @@ class Room : public std::enable_shared_from_this<Room> {
 
   // A room in `state` (read from its row) whose controls go to `relay` (the shared mode). Such
   // a room does not pause itself at the end of the score (a state change is a row's): it asks
-  // the relay to, and holds the last pose until the paused state comes back.
+  // the relay to, and holds the last pose until the paused state comes back. An empty relay:
+  // an in-process room that starts in `state` (POST /api/rooms's settings).
   Room(boost::asio::any_io_executor ex, std::string id, proto::ScoreRef score,
        std::shared_ptr<const scores::Compiled> compiled, double tick_rate, Metrics& metrics,
        double phase, proto::RoomState state, std::int64_t created_us, Relay relay);
@@ -121,7 +123,7 @@ class Room : public std::enable_shared_from_this<Room> {
     std::weak_ptr<Peer> peer;
     const Peer* key;
   };
-  void update_info();  // info_clients_ = members_.size()
+  void update_info();  // info_clients_ = members_.size(), info_aloud_ = the state's
   void schedule();
   void tick();
   void broadcast_state(const Peer* sender, const proto::ClientId& id);
@@ -153,6 +155,7 @@ class Room : public std::enable_shared_from_this<Room> {
   std::atomic<std::size_t> elsewhere_{0};
   mutable std::mutex info_mu_;  // guards info_clients_ for info()
   std::size_t info_clients_ = 0;
+  proto::Aloud info_aloud_ = proto::Aloud::conductor;
   const std::int64_t created_us_;
 };
 

@@ -12,7 +12,8 @@ using nlohmann::json;
 std::string state_to_json(const proto::RoomState& s) {
   json j = {{"seq", s.seq},    {"at_us", s.at_us},        {"playing", s.playing},
             {"time", s.time},  {"tempo", s.tempo},        {"dancers", s.dancers},
-            {"loop", nullptr}, {"effort", json::object()}};
+            {"loop", nullptr}, {"effort", json::object()},
+            {"music_aloud", std::string(proto::aloud_name(s.music_aloud))}};
   if (s.loop) j["loop"] = {s.loop->from_bar, s.loop->to_bar};
   if (s.effort.weight) j["effort"]["weight"] = *s.effort.weight;
   if (s.effort.time) j["effort"]["time"] = *s.effort.time;
@@ -36,6 +37,12 @@ proto::RoomState state_from_json(const std::string& text) {
     if (e.contains("weight")) s.effort.weight = e["weight"].get<double>();
     if (e.contains("time")) s.effort.time = e["time"].get<double>();
     if (e.contains("space")) s.effort.space = e["space"].get<double>();
+    // a row written before the setting existed has none: the default
+    if (j.contains("music_aloud")) {
+      const auto a = proto::aloud_from_name(j["music_aloud"].get<std::string>());
+      if (!a) throw std::runtime_error("a room state with an unknown music_aloud");
+      s.music_aloud = *a;
+    }
     return s;
   } catch (const json::exception& e) {
     throw std::runtime_error(std::string("a room state that is not one: ") + e.what());

@@ -85,7 +85,7 @@ test('hello, state and error examples are well formed', () => {
   assert.equal(f.jointCount, joints.length);
   const state = readJson('state.json');
   assert.equal(state.type, 'state');
-  assert.deepEqual(Object.keys(state.state).sort(), ['at_us', 'dancers', 'effort', 'loop', 'playing', 'seq', 'tempo', 'time']);
+  assert.deepEqual(Object.keys(state.state).sort(), ['at_us', 'dancers', 'effort', 'loop', 'music_aloud', 'playing', 'seq', 'tempo', 'time']);
   const error = readJson('error.json');
   assert.equal(error.code, ERROR_CODES[error.error]);
   assert.equal(parseServerMessage('[1]'), null);

@@ -20,6 +20,7 @@ TEST(StateCodec, RoundTripsExactly) {
   s.effort.weight = -1.0 / 3.0;
   s.effort.space = 0.25;
   s.dancers = {"A", "\xc3\x9c \"q\""};
+  s.music_aloud = proto::Aloud::none;
   const proto::RoomState back = state_from_json(state_to_json(s));
   EXPECT_EQ(back.seq, s.seq);
   EXPECT_EQ(back.at_us, s.at_us);
@@ -29,14 +30,28 @@ TEST(StateCodec, RoundTripsExactly) {
   EXPECT_EQ(back.loop, s.loop);
   EXPECT_EQ(back.effort, s.effort);
   EXPECT_EQ(back.dancers, s.dancers);
+  EXPECT_EQ(back.music_aloud, proto::Aloud::none);
+  s.music_aloud = proto::Aloud::all;
+  EXPECT_EQ(state_from_json(state_to_json(s)).music_aloud, proto::Aloud::all);
   const proto::RoomState empty = state_from_json(state_to_json(proto::RoomState{}));
   EXPECT_FALSE(empty.loop);
   EXPECT_FALSE(empty.effort.time);
 }
 
+TEST(StateCodec, ARowWrittenBeforeMusicAloudReadsAsTheDefault) {
+  const auto s = state_from_json(R"({"seq":3,"at_us":5,"playing":false,"time":1.5,"tempo":1,
+      "dancers":["A"],"loop":null,"effort":{}})");
+  EXPECT_EQ(s.seq, 3u);
+  EXPECT_EQ(s.music_aloud, proto::Aloud::conductor);
+}
+
 TEST(StateCodec, RefusesWhatIsNotAState) {
   for (const char* bad : {"", "{", "[]", R"({"seq":1})", R"({"seq":"x","at_us":0,"playing":true,
-      "time":0,"tempo":1,"dancers":[],"loop":null,"effort":{}})"})
+      "time":0,"tempo":1,"dancers":[],"loop":null,"effort":{}})",
+                          R"({"seq":1,"at_us":0,"playing":true,"time":0,"tempo":1,"dancers":[],
+      "loop":null,"effort":{},"music_aloud":"loud"})",
+                          R"({"seq":1,"at_us":0,"playing":true,"time":0,"tempo":1,"dancers":[],
+      "loop":null,"effort":{},"music_aloud":2})"})
     EXPECT_THROW(state_from_json(bad), std::runtime_error) << bad;
 }
 

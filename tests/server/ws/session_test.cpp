@@ -316,6 +316,77 @@ TEST_F(Ws, AViewerCannotControlAndBadControlGetsErrors) {
   EXPECT_TRUE(conductor.open()) << "errors do not close the connection";
 }
 
+// Which tablets play the music aloud by default (proto/README.md, `music_aloud`): set when the
+// room is made, changed by the conductor only, carried in the hello, every state and the room's
+// REST resource, and refused clearly when it is not one of the three.
+TEST_F(Ws, TheRoomsMusicAloudSettingRoundTripsAndIsValidated) {
+  const Room plain = make_room(server->port());
+  const auto post = [&](const json& body) {
+    return http(server->port(), "POST", "/api/rooms", body.dump(), "application/json");
+  };
+  const auto aloud_of = [&](const std::string& room) {
+    const auto g = http(server->port(), "GET", "/api/rooms/" + room);
+    EXPECT_EQ(g.status, 200u) << g.body;
+    return json::parse(g.body).at("music_aloud").get<std::string>();
+  };
+  EXPECT_EQ(aloud_of(plain.room), "conductor") << "the default";
+  for (const json& bad : {json("loud"), json("All"), json(""), json(1), json(nullptr),
+                          json::array({"all"})}) {
+    const auto r = post({{"score_id", plain.score}, {"music_aloud", bad}});
+    EXPECT_EQ(r.status, 400u) << bad.dump();
+    EXPECT_NE(r.body.find("music_aloud must be"), std::string::npos) << r.body;
+  }
+  const auto made = post({{"score_id", plain.score}, {"music_aloud", "all"}});
+  ASSERT_EQ(made.status, 201u) << made.body;
+  EXPECT_EQ(json::parse(made.body).at("music_aloud"), "all");
+  const std::string id = json::parse(made.body).at("id");
+  EXPECT_EQ(aloud_of(id), "all");
+
+  WsClient viewer(server->port(), "/ws/rooms/" + id);
+  const auto hello = viewer.read_type("hello");
+  ASSERT_TRUE(hello);
+  EXPECT_EQ(json::parse(*hello).at("state").at("music_aloud"), "all");
+  viewer.send_text(R"({"type":"music_aloud","tablets":"none","id":1})");
+  const auto refused = viewer.read_type("error");
+  ASSERT_TRUE(refused);
+  EXPECT_EQ(json::parse(*refused).at("code"), 4005);
+
+  WsClient conductor(server->port(), "/ws/rooms/" + id + "?role=conductor");
+  ASSERT_TRUE(conductor.read_type("hello"));
+  const std::vector<std::pair<std::string, int>> bad = {
+      {R"({"type":"music_aloud"})", 4000},
+      {R"({"type":"music_aloud","tablets":"all","x":1})", 4002},
+      {R"({"type":"music_aloud","tablets":2})", 4003},
+      {R"({"type":"music_aloud","tablets":"viewers"})", 4004},
+  };
+  for (const auto& [text, code] : bad) {
+    conductor.send_text(text);
+    const auto err = conductor.read_type("error");
+    ASSERT_TRUE(err) << text;
+    EXPECT_EQ(json::parse(*err).at("code"), code) << text;
+  }
+  EXPECT_EQ(aloud_of(id), "all") << "nothing changed";
+
+  conductor.send_text(R"({"type":"music_aloud","tablets":"none","id":"m"})");
+  const auto reply = conductor.read_type("state");
+  ASSERT_TRUE(reply);
+  EXPECT_EQ(json::parse(*reply).at("id"), "m");
+  EXPECT_EQ(json::parse(*reply).at("state").at("music_aloud"), "none");
+  const auto seen = viewer.read_type("state");
+  ASSERT_TRUE(seen);
+  EXPECT_EQ(json::parse(*seen).at("state").at("music_aloud"), "none");
+  EXPECT_EQ(aloud_of(id), "none");
+  // a later change of something else keeps it
+  conductor.send_text(R"({"type":"tempo","factor":0.75})");
+  const auto later = conductor.read_type("state");
+  ASSERT_TRUE(later);
+  EXPECT_EQ(json::parse(*later).at("state").at("music_aloud"), "none");
+  WsClient late(server->port(), "/ws/rooms/" + id);
+  const auto hello2 = late.read_type("hello");
+  ASSERT_TRUE(hello2);
+  EXPECT_EQ(json::parse(*hello2).at("state").at("music_aloud"), "none");
+}
+
 TEST_F(Ws, BadPeersGetTheirCloseCodesWhileAnotherRoomStreams) {
   const Room quiet = make_room(server->port(), 60);
   const Room busy = make_room(server->port(), 60);
