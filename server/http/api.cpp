@@ -11,6 +11,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <limits>
 
 #include <nlohmann/json.hpp>
 
@@ -21,6 +22,7 @@
 #include "server/http/router.hpp"
 #include "server/http/sha256.hpp"
 #include "server/scale_out.hpp"
+#include "server/scores/alignment.hpp"
 
 namespace server::http {
 
@@ -99,7 +101,7 @@ json score_json(const storage::Revision& r, bool with_text) {
 rooms::RoomInfo row_info(Service& s, const rooms::RoomRow& row) {
   const auto local = s.rooms.get(row.id);
   return rooms::RoomInfo{row.id, row.score, row.tick_rate, local ? local->info().clients : 0,
-                         row.created_us};
+                         row.created_us, row.state.music_aloud};
 }
 
 json room_json(const rooms::RoomInfo& i, const Request& req) {
@@ -109,6 +111,7 @@ json room_json(const rooms::RoomInfo& i, const Request& req) {
           {"tick_rate", i.tick_rate},
           {"clients", i.clients},
           {"created_us", i.created_us},
+          {"music_aloud", proto::aloud_name(i.music_aloud)},
           {"ws", "/ws/rooms/" + i.id},
           {"ws_url", host.empty() ? json(nullptr) : json("ws://" + host + "/ws/rooms/" + i.id)}};
 }
@@ -330,7 +333,7 @@ Response create_room(Service& s, const Request& req) {
   if (!body.is_object())
     return problem_for(req, 400, "Bad Request", "the body must be a JSON object");
   for (const auto& [k, v] : body.items())
-    if (k != "score_id" && k != "revision" && k != "tick_rate")
+    if (k != "score_id" && k != "revision" && k != "tick_rate" && k != "music_aloud")
       return problem_for(req, 400, "Bad Request", "unknown field \"" + k + "\"");
   if (!body.contains("score_id") || !body["score_id"].is_string() ||
       !valid_id(body["score_id"].get<std::string>()))
@@ -349,6 +352,15 @@ Response create_room(Service& s, const Request& req) {
       return problem_for(req, 400, "Bad Request", "tick_rate must be a number 10-120");
     tick = t.get<double>();
   }
+  auto aloud = proto::Aloud::conductor;
+  if (body.contains("music_aloud")) {
+    const auto& a = body["music_aloud"];
+    const auto parsed = a.is_string() ? proto::aloud_from_name(a.get<std::string>()) : std::nullopt;
+    if (!parsed)
+      return problem_for(req, 400, "Bad Request",
+                         "music_aloud must be \"conductor\", \"all\" or \"none\"");
+    aloud = *parsed;
+  }
   const std::string score_id = body["score_id"];
   auto rev = s.store->get(score_id, revision);
   if (!rev)
@@ -365,6 +377,7 @@ Response create_room(Service& s, const Request& req) {
     row.score = proto::ScoreRef{rev->id, rev->revision, rev->title};
     row.tick_rate = tick;
     row.state = rooms::Clock(compiled->timeline, realtime_us()).state();
+    row.state.music_aloud = aloud;
     row.created_us = static_cast<std::int64_t>(row.state.at_us);
     s.scale_out->rows().create(row);
     Response res = json_response(201, req, room_json(row_info(s, row), req));
@@ -373,10 +386,14 @@ Response create_room(Service& s, const Request& req) {
   }
   // rooms are spread over the I/O shards; each shard's rooms tick at their own phase
   const std::size_t shard = s.io.next_room_index();
+  auto state = rooms::Clock(compiled->timeline, realtime_us()).state();
+  state.music_aloud = aloud;
+  const auto created_us = static_cast<std::int64_t>(state.at_us);
   auto room = std::make_shared<rooms::Room>(
       s.io.context(shard).get_executor(), new_id("r-"),
       proto::ScoreRef{rev->id, rev->revision, rev->title}, compiled, tick, s.metrics,
-      static_cast<double>(shard) / static_cast<double>(s.io.size()));
+      static_cast<double>(shard) / static_cast<double>(s.io.size()), std::move(state),
+      created_us, rooms::Relay{});
   if (const auto meta = s.store->music_meta(rev->id)) room->set_music(music_ref(rev->id, *meta));
   if (!s.rooms.add(room))
     return problem_for(req, 503, "Service Unavailable",
@@ -384,6 +401,139 @@ Response create_room(Service& s, const Request& req) {
                            std::to_string(rooms::kMaxRooms) + "); delete one first");
   Response res = json_response(201, req, room_json(room->info(), req));
   res.set(bhttp::field::location, "/api/rooms/" + room->id());
+  return res;
+}
+
+// GET/PUT /api/scores/{id}/music/alignment: the score's `music` header statements
+// (engine/score/bmn-text.md §3.1) as {"score_id", "revision", "offset", "markers": [{"bar",
+// "count", "time"}]}. GET reads a revision's (?revision=, default the latest). PUT takes
+// {"offset", "markers"} (both optional: 0 and none), replaces the latest revision's statements
+// by them (scores/alignment.hpp) and stores the text as a new revision, answered like GET; rooms
+// made from then on follow it, a live room keeps the revision it plays. A body that is not such
+// an object → 400 naming the field; statements the format refuses → 422 with the format's own
+// messages, each with the `field` ("/offset", "/markers/2") it is about. Nothing is stored then.
+json alignment_json(const storage::Revision& r, const scores::Alignment& a) {
+  json markers = json::array();
+  for (const auto& k : a.markers)
+    markers.push_back({{"bar", k.bar}, {"count", k.count}, {"time", k.time}});
+  return {{"score_id", r.id}, {"revision", r.revision}, {"offset", a.offset},
+          {"markers", std::move(markers)}};
+}
+
+std::optional<scores::Alignment> alignment_body(const json& body, std::string& error) {
+  if (!body.is_object()) {
+    error = "the body must be a JSON object {\"offset\": seconds, \"markers\": [...]}";
+    return std::nullopt;
+  }
+  for (const auto& [k, v] : body.items()) {
+    if (k != "offset" && k != "markers") {
+      error = "unknown field \"" + k + "\" (an alignment has \"offset\" and \"markers\")";
+      return std::nullopt;
+    }
+  }
+  scores::Alignment a;
+  if (body.contains("offset")) {
+    if (!body["offset"].is_number()) {
+      error = "offset must be a number (seconds of the recording at bar 1 count 1)";
+      return std::nullopt;
+    }
+    a.offset = body["offset"].get<double>();
+  }
+  if (!body.contains("markers")) return a;
+  const json& ms = body["markers"];
+  if (!ms.is_array()) {
+    error = "markers must be an array of {\"bar\", \"count\", \"time\"}";
+    return std::nullopt;
+  }
+  for (std::size_t i = 0; i < ms.size(); ++i) {
+    const json& k = ms[i];
+    const std::string where = "markers/" + std::to_string(i);
+    if (!k.is_object()) {
+      error = where + " must be an object {\"bar\", \"count\", \"time\"}";
+      return std::nullopt;
+    }
+    for (const auto& [f, v] : k.items()) {
+      if (f != "bar" && f != "count" && f != "time") {
+        error = where + ": unknown field \"" + f + "\" (a marker has \"bar\", \"count\", \"time\")";
+        return std::nullopt;
+      }
+    }
+    scores::Alignment::Marker mk;
+    if (!k.contains("bar") || !k["bar"].is_number_integer()) {
+      error = where + ": bar must be an integer (a bar number)";
+      return std::nullopt;
+    }
+    // a bar past int64 is still out of the format's range: the parser says so
+    mk.bar = k["bar"].is_number_unsigned() &&
+                     k["bar"].get<std::uint64_t>() >
+                         static_cast<std::uint64_t>(std::numeric_limits<std::int64_t>::max())
+                 ? std::numeric_limits<std::int64_t>::max()
+                 : k["bar"].get<std::int64_t>();
+    if (k.contains("count")) {
+      if (!k["count"].is_number()) {
+        error = where + ": count must be a number (a count of the bar, default 1)";
+        return std::nullopt;
+      }
+      mk.count = k["count"].get<double>();
+    }
+    if (!k.contains("time") || !k["time"].is_number()) {
+      error = where + ": time must be a number (seconds of the recording)";
+      return std::nullopt;
+    }
+    mk.time = k["time"].get<double>();
+    a.markers.push_back(mk);
+  }
+  return a;
+}
+
+Response alignment(Service& s, const Request& req, const Match& m) {
+  if (m.route == Route::score_alignment_get) {
+    std::optional<Response> bad;
+    const auto rc = compiled_revision(s, m, req, bad);
+    if (bad) return *bad;
+    return json_response(200, req,
+                         alignment_json(rc.revision, scores::alignment_of(rc.compiled->score)));
+  }
+  if (!media_type_is(req, "application/json"))
+    return problem_for(req, 415, "Unsupported Media Type",
+                       "send the alignment as application/json");
+  const json body = json::parse(req.body(), nullptr, false);
+  if (body.is_discarded()) return problem_for(req, 400, "Bad Request", "the body is not JSON");
+  std::string error;
+  const auto a = alignment_body(body, error);
+  if (!a) return problem_for(req, 400, "Bad Request", error);
+  const auto latest = s.store->get(m.id);
+  if (!latest) return problem_for(req, 404, "Not Found", "no score " + m.id);
+  const auto compiled = s.compiled(*latest);
+  if (!compiled)
+    return problem_for(req, 500, "Internal Server Error", "the stored score no longer compiles");
+  const auto rw = scores::with_alignment(latest->text, compiled->score, *a);
+  const auto c = scores::compile(rw.text, "untitled.bmn");
+  if (!c.compiled) {
+    s.metrics.submissions_rejected++;
+    json errors = json::array();
+    for (const auto& d : c.errors) {
+      const auto field = rw.field_of_line(d.pos.line);
+      errors.push_back({{"field", field ? json(*field) : json(nullptr)},
+                        {"line", d.pos.line},
+                        {"column", d.pos.column},
+                        {"message", d.message}});
+    }
+    json p = {{"type", std::string(kProblemInvalidScore)},
+              {"title", "The alignment is not valid"},
+              {"status", 422},
+              {"detail", std::to_string(c.errors.size()) +
+                             " error(s) in the music statements; nothing was stored"},
+              {"errors", errors}};
+    return make(422, req, p.dump(), "application/problem+json");
+  }
+  const auto r = s.store->add_revision(m.id, c.compiled->title, c.compiled->summary_json(), rw.text);
+  if (!r) return problem_for(req, 404, "Not Found", "no score " + m.id);
+  s.cache.put(r->id, r->revision, c.compiled);
+  s.metrics.submissions_accepted++;
+  Response res = json_response(200, req, alignment_json(*r, scores::alignment_of(c.compiled->score)));
+  res.set(bhttp::field::content_location,
+          "/api/scores/" + r->id + "?revision=" + std::to_string(r->revision));
   return res;
 }
 
@@ -819,6 +969,9 @@ Response respond(Service& s, const Request& req, const Match& m) {
       case Route::score_music_put:
       case Route::score_music_delete:
         return music(s, req, m);
+      case Route::score_alignment_get:
+      case Route::score_alignment_put:
+        return alignment(s, req, m);
       default:
         break;
     }

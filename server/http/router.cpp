@@ -265,6 +265,8 @@ const std::vector<RouteSpec>& routes() {
       {"GET", "/api/scores/{id}/music", Route::score_music_get},
       {"PUT", "/api/scores/{id}/music", Route::score_music_put, false, "", false, true},
       {"DELETE", "/api/scores/{id}/music", Route::score_music_delete},
+      {"GET", "/api/scores/{id}/music/alignment", Route::score_alignment_get, false, "revision"},
+      {"PUT", "/api/scores/{id}/music/alignment", Route::score_alignment_put, true},
       {"GET", "/api/rooms", Route::rooms_list},
       {"POST", "/api/rooms", Route::rooms_create},
       {"GET", "/api/rooms/{id}", Route::room_get},

@@ -52,6 +52,8 @@ enum class Route {
   score_music_get,     // GET/HEAD /api/scores/{id}/music: the score's recording
   score_music_put,     // PUT /api/scores/{id}/music
   score_music_delete,  // DELETE /api/scores/{id}/music
+  score_alignment_get,  // GET /api/scores/{id}/music/alignment: the score's music statements
+  score_alignment_put,  // PUT /api/scores/{id}/music/alignment: a revision with new ones
   static_file,  // GET/HEAD of the viewer's files (Match::file)
 };
 

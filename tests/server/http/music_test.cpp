@@ -233,6 +233,135 @@ TEST_F(Music, TheHelloNamesTheMusicAndTheRoomHearsAChange) {
   EXPECT_EQ(json::parse(*hello).at("music").at("etag"), get().header("etag"));
 }
 
+// The alignment through the API (GET/PUT /api/scores/{id}/music/alignment, server/http/api.cpp):
+// a new revision whose `music` statements are the body's, the rest of the text unchanged, and
+// the compiled timing (the hello's bars and offset) following it.
+TEST_F(Music, AnAlignmentPutIsANewRevisionThatTheRoomsTimingFollows) {
+  const std::string aurl = url() + "/alignment";
+  const auto first = http(server->port(), "GET", aurl);
+  ASSERT_EQ(first.status, 200u) << first.body;
+  EXPECT_EQ(json::parse(first.body),
+            (json{{"score_id", id}, {"revision", 1}, {"offset", 0.0}, {"markers", json::array()}}));
+  // 120 bpm, 3/4: bar 3 count 1 is beat 6; 6 beats in 4 s of the recording is 90 bpm
+  const json body = {{"offset", 2.5}, {"markers", {{{"bar", 3}, {"time", 6.5}}}}};
+  const auto put = http(server->port(), "PUT", aurl, body.dump(), "application/json");
+  ASSERT_EQ(put.status, 200u) << put.body;
+  EXPECT_EQ(put.header("content-location"), "/api/scores/" + id + "?revision=2");
+  const json want = {{"score_id", id},
+                     {"revision", 2},
+                     {"offset", 2.5},
+                     {"markers", {{{"bar", 3}, {"count", 1.0}, {"time", 6.5}}}}};
+  EXPECT_EQ(json::parse(put.body), want);
+  EXPECT_EQ(json::parse(http(server->port(), "GET", aurl).body), want);
+  EXPECT_EQ(json::parse(http(server->port(), "GET", aurl + "?revision=1").body).at("offset"), 0.0);
+
+  // the text: the statements before the timeline, every other line as it was
+  std::string text = json::parse(http(server->port(), "GET", "/api/scores/" + id).body).at("text");
+  const std::string statements = "music at 2.5\nmusic bar 3 at 6.5\n";
+  const auto at = text.find(statements);
+  ASSERT_NE(at, std::string::npos) << text;
+  EXPECT_EQ(text.substr(at + statements.size(), 6), "bar 1\n");
+  EXPECT_EQ(text.erase(at, statements.size()), sample_score());
+
+  // a room made now plays revision 2 with the recording's timing
+  ASSERT_EQ(this->put(wav(200), "audio/wav").status, 201u);
+  const auto room = http(server->port(), "POST", "/api/rooms", json{{"score_id", id}}.dump(),
+                         "application/json");
+  ASSERT_EQ(room.status, 201u) << room.body;
+  WsClient ws(server->port(), "/ws/rooms/" + json::parse(room.body).at("id").get<std::string>());
+  const auto hello = ws.read_type("hello");
+  ASSERT_TRUE(hello);
+  const auto h = json::parse(*hello);
+  EXPECT_EQ(h.at("score").at("revision"), 2);
+  EXPECT_EQ(h.at("music").at("offset"), 2.5);
+  const auto& bars = h.at("timeline").at("bars");
+  EXPECT_NEAR(bars[1].at("start").get<double>(), 2.0, 1e-9) << "bar 2: 3 of the 6 beats";
+  EXPECT_NEAR(bars[2].at("start").get<double>(), 4.0, 1e-9) << "bar 3 at 6.5 - 2.5 s";
+
+  // offset 0 and no markers: the statements go, and the text is the first revision's again
+  const auto reset = http(server->port(), "PUT", aurl, R"({"offset":0})", "application/json");
+  ASSERT_EQ(reset.status, 200u) << reset.body;
+  EXPECT_EQ(json::parse(reset.body).at("revision"), 3);
+  EXPECT_EQ(json::parse(http(server->port(), "GET", "/api/scores/" + id).body).at("text"),
+            sample_score());
+}
+
+TEST_F(Music, AnAlignmentIsValidatedLikeTheStatementsAndABadOneStoresNothing) {
+  const std::string aurl = url() + "/alignment";
+  const auto put = [&](const std::string& body, const std::string& type = "application/json") {
+    return http(server->port(), "PUT", aurl, body, type);
+  };
+  // the same marker in the BMN text and through the API: the same message
+  std::string bmn = sample_score();
+  bmn.insert(bmn.find("bar 1\n"), "music at 5\nmusic bar 2 at 4\n");
+  const auto as_text = http(server->port(), "POST", "/api/scores", bmn, "text/plain");
+  ASSERT_EQ(as_text.status, 422u) << as_text.body;
+  const std::string text_message = json::parse(as_text.body).at("errors")[0].at("message");
+  EXPECT_NE(text_message.find("the music marker at bar 2 count 1 (4 s) is not later in the "
+                              "recording than bar 1 count 1 (the music offset, at 5 s)"),
+            std::string::npos)
+      << text_message;
+  const auto bad = put(R"({"offset":5,"markers":[{"bar":2,"time":4}]})");
+  ASSERT_EQ(bad.status, 422u) << bad.body;
+  const auto e = json::parse(bad.body).at("errors");
+  ASSERT_EQ(e.size(), 1u) << bad.body;
+  EXPECT_EQ(e[0].at("field"), "/markers/0");
+  EXPECT_EQ(e[0].at("message"), text_message);
+
+  const std::vector<std::pair<std::string, std::string>> refused = {
+      {R"({"offset":-1})", "/offset"},                                     // out of 0-86400
+      {R"({"offset":86401})", "/offset"},
+      {R"({"markers":[{"bar":1,"count":4,"time":3}]})", "/markers/0"},      // 3/4 has 3 counts
+      {R"({"markers":[{"bar":0,"time":3}]})", "/markers/0"},
+      {R"({"markers":[{"bar":2,"time":3},{"bar":2,"time":4}]})", "/markers/1"},  // not after
+      {R"({"markers":[{"bar":2,"time":0.001}]})", "/markers/0"},           // 1800 bpm
+  };
+  for (const auto& [body, field] : refused) {
+    const auto r = put(body);
+    ASSERT_EQ(r.status, 422u) << body << ": " << r.body;
+    EXPECT_EQ(json::parse(r.body).at("errors")[0].at("field"), field) << body;
+  }
+  for (const std::string body :
+       {"[]", "not json", R"({"offset":"2"})", R"({"tempo":1})", R"({"markers":{}})",
+        R"({"markers":[3]})", R"({"markers":[{"bar":2.5,"time":3}]})",
+        R"({"markers":[{"bar":2}]})", R"({"markers":[{"bar":2,"time":3,"beat":1}]})",
+        R"({"markers":[{"bar":2,"count":"1","time":3}]})"}) {
+    const auto r = put(body);
+    EXPECT_EQ(r.status, 400u) << body << ": " << r.body;
+  }
+  EXPECT_EQ(put(R"({"offset":1})", "text/plain").status, 415u);
+  EXPECT_EQ(http(server->port(), "PUT", "/api/scores/s-none/music/alignment", R"({"offset":1})",
+                 "application/json")
+                .status,
+            404u);
+  const auto now = json::parse(http(server->port(), "GET", aurl).body);
+  EXPECT_EQ(now.at("revision"), 1) << "nothing was stored";
+  EXPECT_EQ(now.at("offset"), 0.0);
+}
+
+TEST(MusicServer, AnAlignmentSurvivesKill9) {
+  TempDir data;
+  std::string id;
+  {
+    ServerProcess s(data.path());
+    id = json::parse(http(s.port(), "POST", "/api/scores", sample_score(), "text/plain").body)
+             .at("id");
+    const auto r = http(s.port(), "PUT", "/api/scores/" + id + "/music/alignment",
+                        R"({"offset":1.25,"markers":[{"bar":4,"count":2,"time":9.75}]})",
+                        "application/json");
+    ASSERT_EQ(r.status, 200u) << r.body;
+    EXPECT_EQ(s.stop(SIGKILL), 128 + SIGKILL);
+  }
+  ServerProcess again(data.path());
+  const auto r = http(again.port(), "GET", "/api/scores/" + id + "/music/alignment");
+  ASSERT_EQ(r.status, 200u) << r.body;
+  EXPECT_EQ(json::parse(r.body),
+            (json{{"score_id", id},
+                  {"revision", 2},
+                  {"offset", 1.25},
+                  {"markers", {{{"bar", 4}, {"count", 2.0}, {"time", 9.75}}}}}));
+}
+
 TEST(MusicServer, StoredMusicSurvivesKill9) {
   TempDir data;
   std::string id, etag;

@@ -50,7 +50,9 @@ test('every documented operation is answered with a documented status', async ()
       if (path.endsWith('/music') && method !== 'put') await putMusic(server.base, score.id);
       if (content === 'text/plain') init.body = SAMPLE_SCORE;
       if (content && content.startsWith('audio/')) init.body = sampleRecording(content);
-      if (content === 'application/json') init.body = JSON.stringify({ score_id: score.id });
+      if (content === 'application/json') {
+        init.body = JSON.stringify(path.endsWith('/alignment') ? { offset: 1.5 } : { score_id: score.id });
+      }
       if (content) init.headers['content-type'] = content;
       const res = await fetch(`${server.base}${url}`, init);
       const documented = Object.keys(op.responses);
