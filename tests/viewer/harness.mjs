@@ -49,9 +49,10 @@ export async function startStudio({ bundled = join(repo, 'scores'), args = [] } 
 }
 
 /** A room on the score `scoreId` of the service at `base`; its id. */
-export async function createRoom(base, scoreId) {
+/** A room on `scoreId`; `settings`: more fields of POST /api/rooms (music_aloud, tick_rate). */
+export async function createRoom(base, scoreId, settings = {}) {
   const r = await fetch(`${base}/api/rooms`, {
-    method: 'POST', headers: { 'content-type': 'application/json' }, body: JSON.stringify({ score_id: scoreId }),
+    method: 'POST', headers: { 'content-type': 'application/json' }, body: JSON.stringify({ ...settings, score_id: scoreId }),
   });
   if (r.status !== 201) throw new Error(`room on ${scoreId}: ${r.status} ${await r.text()}`);
   return (await r.json()).id;

@@ -43,8 +43,6 @@ async function tablet(room, role) {
   const page = await context.newPage();
   const errors = [];
   page.on('pageerror', (e) => errors.push(e.message));
-  // the tablet plays aloud (its own choice, kept in localStorage)
-  await page.addInitScript(() => localStorage.setItem('arabesque.sound', JSON.stringify({ aloud: true })));
   await page.goto(`${base}/?room=${room}&role=${role}&avatar=avatars/default.glb`);
   await page.waitForFunction(() => {
     const d = window.__arabesque;
@@ -114,7 +112,8 @@ async function settle(pages, what, wait = 2500) {
 }
 
 test('the music follows the frames on a conductor and two viewers: play, seek, loop wrap, tempo 0.75', async () => {
-  const room = await createRoom(base, SCORE);
+  // every tablet plays aloud: the room's setting
+  const room = await createRoom(base, SCORE, { music_aloud: 'all' });
   const conductor = await tablet(room, 'conductor');
   const viewers = [await tablet(room, 'viewer'), await tablet(room, 'viewer')];
   const all = [conductor, ...viewers];
@@ -157,6 +156,45 @@ test('the music follows the frames on a conductor and two viewers: play, seek, l
     assert.ok(sorted[Math.floor(sorted.length * 0.95)] < 0.01, 'drift under 10 ms (95th percentile)');
   }
   for (const t of all) {
+    assert.deepEqual(t.errors, []);
+    await t.context.close();
+  }
+});
+
+// The room's music_aloud (proto/README.md) picks the tablets that play by default; a tablet's
+// own Sound switch overrides it there, and keeps doing so when the conductor changes it.
+test('the room decides which tablets play aloud, and a tablet\'s own switch overrides it', async () => {
+  const room = await createRoom(base, SCORE); // the default: the conductor's tablet only
+  const conductor = await tablet(room, 'conductor');
+  const viewer = await tablet(room, 'viewer');
+  const aloud = (t) => t.page.evaluate(() => ({ ...window.__arabesque.aloud, sound: window.__arabesque.room.sound.aloud }));
+  const until = (t, on) => t.page.waitForFunction((on) => window.__arabesque.room.sound.aloud === on, on, { timeout: 5000 });
+  assert.deepEqual(await aloud(conductor), { on: true, own: null, room: 'conductor', sound: true });
+  assert.deepEqual(await aloud(viewer), { on: false, own: null, room: 'conductor', sound: false });
+  assert.equal(await viewer.page.evaluate(() => document.getElementById('aloud-select').disabled), true);
+  assert.equal(await viewer.page.evaluate(() => document.getElementById('sound-toggle').disabled), false);
+  await conductor.page.evaluate(() => window.__arabesque.room.conn.send({ type: 'play' }));
+  await conductor.page.waitForFunction(() => window.__arabesque.room.sound.el && !window.__arabesque.room.sound.el.paused, null, { timeout: 10000 });
+  assert.equal(await viewer.page.evaluate(() => !window.__arabesque.room.sound.el || window.__arabesque.room.sound.el.paused), true, 'the viewer is silent');
+  // the viewer's own switch: on, whatever the room says
+  await viewer.page.evaluate(() => document.getElementById('sound-toggle').click());
+  await until(viewer, true);
+  await viewer.page.waitForFunction(() => !window.__arabesque.room.sound.el.paused, null, { timeout: 10000 });
+  // the conductor silences the room by its setting: the conductor stops, the viewer keeps its choice
+  await conductor.page.evaluate(() => {
+    const s = document.getElementById('aloud-select');
+    s.value = 'none';
+    s.dispatchEvent(new Event('change'));
+  });
+  await until(conductor, false);
+  await viewer.page.waitForFunction(() => window.__arabesque.aloud.room === 'none', null, { timeout: 5000 });
+  assert.deepEqual(await aloud(viewer), { on: true, own: true, room: 'none', sound: true });
+  assert.equal(await viewer.page.evaluate(() => document.getElementById('aloud-select').value), 'none');
+  await conductor.page.waitForFunction(() => window.__arabesque.room.sound.el.paused, null, { timeout: 5000 });
+  // every tablet: the conductor plays again
+  await conductor.page.evaluate(() => window.__arabesque.room.conn.send({ type: 'music_aloud', tablets: 'all' }));
+  await until(conductor, true);
+  for (const t of [conductor, viewer]) {
     assert.deepEqual(t.errors, []);
     await t.context.close();
   }

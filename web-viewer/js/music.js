@@ -41,7 +41,9 @@ export class RoomSound {
   /** @param room js/room.js's Room (state, signals, hello) */
   constructor(room) {
     this.room = room;
-    this.aloud = false; // the tablet plays sound at all (the mute switch)
+    this.aloud = false; // the tablet plays sound at all (the room's setting or its own switch)
+    this.blocked = false; // the browser refused to start sound before a touch (autoplay policy)
+    this.onBlocked = null; // called when `blocked` becomes true
     this.metronome = false; // clicks when the score has no recording
     this.subdivide = false;
     this.el = null; // the <audio> element of the loaded recording
@@ -96,6 +98,22 @@ export class RoomSound {
       this.#cancelClicks();
     }
     this.update(performance.now());
+  }
+
+  /** In a touch's handler: starts the sound the browser refused before one. */
+  unblock() {
+    this.blocked = false;
+    audioContext();
+    if (this.aloud && this.el && this.el.paused) this.#play(this.el);
+    this.update(performance.now());
+  }
+
+  #play(el) {
+    el.play().catch((e) => {
+      if (e.name !== 'NotAllowedError' || this.blocked) return;
+      this.blocked = true;
+      if (this.onBlocked) this.onBlocked();
+    });
   }
 
   setMetronome(on, subdivide = this.subdivide) {
@@ -228,7 +246,7 @@ export class RoomSound {
       el.playbackRate = g.tempo * (1 - Math.max(-kMaxNudge, Math.min(kMaxNudge, this.integral / kIntegral)));
       this.smoothed = null;
       this.lastFollow = 0;
-      if (el.paused) el.play().catch(() => {});
+      if (el.paused && !this.blocked) this.#play(el);
       return;
     }
     if (this.afterSeek && el.currentTime > this.seekedTo + 0.02) {  // it has started moving
@@ -284,7 +302,13 @@ export class RoomSound {
     const g = this.predicted;
     if (!g || !g.playing) return;
     const ctx = audioContext();
+    if (ctx && ctx.state === 'suspended' && !this.blocked) {
+      // not started in a touch: the browser holds it until one (unblock)
+      this.blocked = true;
+      if (this.onBlocked) this.onBlocked();
+    }
     if (!ctx || ctx.state !== 'running') return;
+    if (this.blocked) this.blocked = false;
     const now = performance.now();
     const ts = ctx.getOutputTimestamp();
     const g2 = this.target(now);

@@ -14,7 +14,8 @@ export function mountTransport(room) {
   });
   room.signals.hello.add(() => {
     for (const el of document.querySelectorAll('.transport button, .transport input, .effort input, .effort button, #scrubber')) {
-      if (el.id === 'countin-toggle' || el.id === 'effort-open') continue;
+      // this tablet's own switches (js/panels/music.js), a viewer's too
+      if (['countin-toggle', 'effort-open', 'sound-toggle', 'subdivide-toggle'].includes(el.id)) continue;
       if ('disabled' in el) el.disabled = !room.conductor;
     }
   });
