@@ -17,7 +17,7 @@ TSAN_BUILD  ?= build-tsan
 FUZZ_SECONDS ?= 600
 CMAKE_GEN   := -G Ninja
 
-.PHONY: all setup build asan tsan poses rehearsal music-drift test test-plain test-asan test-tsan test-blender fuzz fuzz-smoke bench bench-scaleout load run clean
+.PHONY: all setup build asan tsan poses rehearsal music-drift music-bench test test-plain test-asan test-tsan test-blender fuzz fuzz-smoke bench bench-scaleout load run clean
 
 all: build
 
@@ -116,11 +116,16 @@ poses: build
 	ARABESQUE_POSES=all ARABESQUE_POSE_ARTIFACTS=$(CURDIR)/$(BUILD)/artifacts/poses \
 	  ARABESQUE_BIN=$(CURDIR)/$(BUILD)/server/arabesque node --test tests/viewer/poses.test.mjs
 
-# The music test with 60 s of playback on three tablets and its drift (web-viewer/README.md,
-# "Music"); ctest runs the short version.
+# The music test with MUSIC_SECONDS (60) of playback on three tablets and its drift
+# (web-viewer/README.md, "Music"); ctest runs the short version. music-bench: the issue's
+# 5-minute benchmark (README, "Benchmarks").
+MUSIC_SECONDS ?= 60
 music-drift: build
-	ARABESQUE_MUSIC_DRIFT_SECONDS=60 ARABESQUE_BIN=$(CURDIR)/$(BUILD)/server/arabesque \
+	ARABESQUE_MUSIC_DRIFT_SECONDS=$(MUSIC_SECONDS) ARABESQUE_BIN=$(CURDIR)/$(BUILD)/server/arabesque \
 	  node --test tests/viewer/music.test.mjs
+
+music-bench:
+	$(MAKE) music-drift MUSIC_SECONDS=300
 
 run: build
 	$(BUILD)/server/arabesque serve

@@ -62,6 +62,7 @@ async function agreement(page, ms = 1000) {
   return page.evaluate(async (ms) => {
     const room = window.__arabesque.room;
     const out = [];
+    const since = [];
     const why = [];
     const end = performance.now() + ms;
     while (performance.now() < end) {
@@ -82,9 +83,10 @@ async function agreement(page, ms = 1000) {
         continue;
       }
       out.push(pos - (st.scoreTime + ((now - st.sampledAt) / 1000) * st.room.tempo));
+      since.push(now - (room.sound.stats.seekAt || 0)); // ms since the music last jumped
     }
     out.why = why;
-    return { d: out, why: why.slice(0, 5).join(','), stats: JSON.stringify(room.sound.stats), aloud: room.sound.aloud };
+    return { d: out, since, why: why.slice(0, 5).join(','), stats: JSON.stringify(room.sound.stats), aloud: room.sound.aloud };
   }, ms);
 }
 
@@ -145,14 +147,30 @@ test('the music follows the frames on a conductor and two viewers: play, seek, l
     await send({ type: 'seek', bar: 1, count: 1 });
     await send({ type: 'tempo', factor: 1 });
     await send({ type: 'loop', from_bar: 1, to_bar: 8 });
+    // every 5 s, 600 ms of readings on each tablet (at the same time); the loop of bars 1-8
+    // (32 s) wraps about every 32 s, and the music jumps there
     const drift = [];
+    const steady = []; // the readings more than 2 s after the music's last jump
+    const minutes = [];
     for (let s = 0; s < DRIFT_SECONDS; s += 5) {
       await new Promise((r) => setTimeout(r, 4400));
-      for (const t of all) drift.push(...(await agreement(t.page, 600)).d);
+      const got = await Promise.all(all.map((t) => agreement(t.page, 600)));
+      for (const { d, since } of got) {
+        drift.push(...d);
+        d.forEach((x, i) => { if (since[i] > 2000) steady.push(x); });
+        (minutes[Math.floor(s / 60)] ||= []).push(...d);
+      }
     }
+    const summary = (xs) => {
+      const a = xs.map(Math.abs).sort((x, y) => x - y);
+      const q = (p) => `${(a[Math.min(a.length - 1, Math.floor(a.length * p))] * 1000).toFixed(1)} ms`;
+      const mean = xs.reduce((u, v) => u + v, 0) / xs.length;
+      return `median ${q(0.5)}, p95 ${q(0.95)}, worst ${q(1)}, mean (signed) ${(mean * 1000).toFixed(1)} ms, ${xs.length} readings`;
+    };
+    console.log(`drift over ${DRIFT_SECONDS} s on 3 tablets: ${summary(drift)}`);
+    console.log(`  of which more than 2 s after a jump of the music (loop wrap): ${summary(steady)}`);
+    minutes.forEach((m, i) => console.log(`  minute ${i + 1}: ${summary(m)}`));
     const sorted = drift.map(Math.abs).sort((a, b) => a - b);
-    console.log(`drift over ${DRIFT_SECONDS} s on 3 tablets: median ${(sorted[sorted.length >> 1] * 1000).toFixed(1)} ms, ` +
-      `p95 ${(sorted[Math.floor(sorted.length * 0.95)] * 1000).toFixed(1)} ms, worst ${(sorted[sorted.length - 1] * 1000).toFixed(1)} ms`);
     assert.ok(sorted[Math.floor(sorted.length * 0.95)] < 0.01, 'drift under 10 ms (95th percentile)');
   }
   for (const t of all) {

@@ -36,6 +36,18 @@ const kIntegrateBelow = 0.03; // s: larger errors (after a seek) are not integra
 const kRateEvery = 200; // ms between two rate changes
 const kLookahead = 0.25; // s of audio clock scheduled ahead
 const kJump = 0.03; // s: a change of the frames' time this far from the prediction is a jump
+// Chromium's media pipeline plays a rate within about 0.1 % of 1 unstretched (its WSOLA
+// time-stretcher is bypassed) and any other rate through WSOLA, whose output runs a few ms
+// apart from the bypass's: every switch between the two moves the music by that much. So a
+// rate is never put within kBypass of 1 (it goes to 1 ± kBypass by the sign of the nudge
+// wanted): the element stays on one path at tempo 1 too, as it does at any other tempo.
+const kBypass = 0.0025;
+
+/** `rate`, moved out of the bypass band around 1 towards `sign` (>= 0: faster). */
+function offBypass(rate, sign) {
+  if (Math.abs(rate - 1) >= kBypass) return rate;
+  return sign >= 0 ? 1 + kBypass : 1 - kBypass;
+}
 
 export class RoomSound {
   /** @param room js/room.js's Room (state, signals, hello) */
@@ -69,7 +81,7 @@ export class RoomSound {
     });
     // the rule runs on its own timer (the page may draw slowly), and after every drawn frame
     this.timer = setInterval(() => {
-      if (this.room.hello) this.update(performance.now());
+      if (this.room.hello) this.update();
       this.#scheduleClicks();
     }, 40);
   }
@@ -97,7 +109,7 @@ export class RoomSound {
       if (this.el) this.el.pause();
       this.#cancelClicks();
     }
-    this.update(performance.now());
+    this.update();
   }
 
   /** In a touch's handler: starts the sound the browser refused before one. */
@@ -105,7 +117,7 @@ export class RoomSound {
     this.blocked = false;
     audioContext();
     if (this.aloud && this.el && this.el.paused) this.#play(this.el);
-    this.update(performance.now());
+    this.update();
   }
 
   #play(el) {
@@ -120,7 +132,7 @@ export class RoomSound {
     this.metronome = on;
     this.subdivide = subdivide;
     this.#cancelClicks();
-    this.update(performance.now());
+    this.update();
   }
 
   /** The hello's (or a music message's) recording: load it unless this tablet has it. */
@@ -212,7 +224,10 @@ export class RoomSound {
   }
 
   /** Follows the target now (every 40 ms, and after each drawn frame). */
-  update(now) {
+  update() {
+    // the time of this reading of the element's clock, not the animation frame's start (a late
+    // frame's timestamp would make the music look ahead by the lateness, and be held back)
+    const now = performance.now();
     if (this.room.buffer.offset !== null && this.states.length) this.#learnFrameBias(now);
     const g = this.target(now);
     const p = this.predicted;
@@ -242,8 +257,10 @@ export class RoomSound {
         this.seekedTo = el.currentTime;
         this.afterSeek = true;
         this.stats.seeks++;
+        this.stats.seekAt = performance.now();
       }
-      el.playbackRate = g.tempo * (1 - Math.max(-kMaxNudge, Math.min(kMaxNudge, this.integral / kIntegral)));
+      const start = -Math.max(-kMaxNudge, Math.min(kMaxNudge, this.integral / kIntegral));
+      el.playbackRate = offBypass(g.tempo * (1 + start), start);
       this.smoothed = null;
       this.lastFollow = 0;
       if (el.paused && !this.blocked) this.#play(el);
@@ -266,7 +283,7 @@ export class RoomSound {
     if (nudge === want && Math.abs(this.smoothed) < kIntegrateBelow) this.integral += this.smoothed * dt;
     // a rate change is not free (the time-stretcher restarts): in steps of kRateStep, at most
     // every kRateEvery
-    const rate = g.tempo * (1 + Math.round(nudge / kRateStep) * kRateStep);
+    const rate = offBypass(g.tempo * (1 + Math.round(nudge / kRateStep) * kRateStep), want);
     if (Math.abs(rate - el.playbackRate) > 1e-9 && now - this.rateAt >= kRateEvery) {
       el.playbackRate = rate;
       this.rateAt = now;

@@ -218,7 +218,7 @@ export class Room {
       if (changed) this.signals.sample.dispatch(s);
       this.#showTime();
     }
-    if (s) this.sound.update(now);
+    if (s) this.sound.update();
     const drew = this.studio.render(now);
     if (drew) {
       this.debug.draws = (this.debug.draws || 0) + 1;
