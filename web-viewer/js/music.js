@@ -249,6 +249,14 @@ export class RoomSound {
     }
     const err = el.currentTime - rec; // > 0: the music is ahead of the dancer
     this.stats.lastError = err;
+    if (this.afterSeek && !el.seeking && !el.paused && el.currentTime > this.seekedTo + 0.02) {
+      // the first reading once a seek has landed and plays teaches the lead, however far off
+      // it is (a lead learnt on a stalled seek would otherwise make every later seek overshoot
+      // past kHardSeek and seek again, never reaching a reading to learn from)
+      this.afterSeek = false;
+      this.seekLead = Math.max(0, Math.min(0.4, this.seekLead - err));
+      this.stats.seekLead = this.seekLead;
+    }
     if (el.paused || jumped || Math.abs(err) > kHardSeek) {
       if (!el.seeking || jumped) {
         // aim where the target will be when the seek is done: its lead is learnt from the error
@@ -265,11 +273,6 @@ export class RoomSound {
       this.lastFollow = 0;
       if (el.paused && !this.blocked) this.#play(el);
       return;
-    }
-    if (this.afterSeek && el.currentTime > this.seekedTo + 0.02) {  // it has started moving
-      this.afterSeek = false;
-      this.seekLead = Math.max(0, Math.min(0.4, this.seekLead - err));
-      this.stats.seekLead = this.seekLead;
     }
     const now = performance.now();
     const dt = this.lastFollow ? Math.min(0.25, (now - this.lastFollow) / 1000) : 0;
