@@ -53,8 +53,9 @@ endif()
 
 # The room's sound (tests/viewer/music.test.mjs): a conductor and two viewers with the music
 # scripts/make-music.py synthesises for score 03, the audio against the frames after play, a
-# seek, a loop's wrap and tempo 0.75; the metronome's clicks on the counts. `make music-drift`
-# adds 60 s of playback.
+# seek, a loop's wrap and tempo 0.75; the room's music_aloud and a tablet's own switch; the
+# metronome's clicks on the counts. `make music-drift` adds 60 s of playback, `make music-bench`
+# 5 minutes.
 if(NODE_EXECUTABLE)
   add_test(NAME viewer_music
            COMMAND ${NODE_EXECUTABLE} --test ${CMAKE_CURRENT_SOURCE_DIR}/music.test.mjs

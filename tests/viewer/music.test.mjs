@@ -5,9 +5,11 @@
 // play, a seek, a loop's wrap and a tempo of 0.75: over a second of readings the median within
 // 20 ms and the 90th percentile within 40 ms (one reading of the element's clock may be off by
 // an output buffer). Without music the metronome's clicks are on the counts and, checked by the
-// audio clock later, within 5 ms of the frames' clock.
+// audio clock later, within 5 ms of the frames' clock. The room's music_aloud picks the
+// tablets that play by default, and a tablet's own Sound switch overrides it.
 // Autoplay is allowed by a launch flag of this test's browser only.
-// ARABESQUE_MUSIC_DRIFT_SECONDS=60 also plays that long and checks the drift (make music-drift).
+// ARABESQUE_MUSIC_DRIFT_SECONDS=N also plays N s and checks the drift (make music-drift, 60 s;
+// make music-bench, 300 s).
 import { test, before, after } from 'node:test';
 import assert from 'node:assert/strict';
 import { execFileSync } from 'node:child_process';
