@@ -1,7 +1,8 @@
 // The sound switches: Sound (this tablet plays the room's music aloud, or a metronome when the
-// score has no recording), ½ (the metronome's half counts, shown while it plays) and, for the
-// conductor, which tablets play aloud by default (the room's `music_aloud`: the conductor's
-// only, every tablet, none; proto/README.md). Every tablet has Sound, viewers too.
+// score has no recording), ½ (the metronome's half counts, shown while it plays) and, in the
+// Share dialog, which tablets play aloud by default (the room's `music_aloud`: the conductor's
+// only, every tablet, none; proto/README.md; only the conductor changes it). Every tablet has
+// Sound, viewers too.
 //
 // Who plays: a tablet follows the room's setting until its Sound switch is pressed in this
 // room; from then its own choice wins in this room (kept in sessionStorage, so a reload keeps
