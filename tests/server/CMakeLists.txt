@@ -42,6 +42,7 @@ arabesque_test(server_state_codec_test rooms/state_codec_test.cpp LIBS server_se
 arabesque_test(server_config_test config_test.cpp LIBS server_service LABELS server)
 arabesque_test(server_io_pool_test io_pool_test.cpp LIBS server_service LABELS server)
 arabesque_test(server_compiled_test scores/compiled_test.cpp LIBS server_service LABELS server)
+arabesque_test(server_alignment_test scores/alignment_test.cpp LIBS server_service LABELS server)
 arabesque_test(server_notation_test scores/notation_test.cpp LIBS server_service nlohmann_json::nlohmann_json LABELS server)
 arabesque_test(server_store_test storage/store_test.cpp LIBS server_service server_test_pg LABELS server
                PROPERTIES ${PG_TEST_PROPERTIES})
