@@ -135,6 +135,7 @@ TEST_F(ThreeInstances, AConductorOnADrivesViewersOnBAndCOnOneClock) {
       {R"({"type":"loop","from_bar":2,"to_bar":2,"id":5})", false},
       {R"({"type":"effort","weight":1,"space":-0.5,"id":6})", false},
       {R"({"type":"play","id":7})", true},
+      {R"({"type":"music_aloud","tablets":"all","id":8})", true},
   };
   for (const auto& step : steps) {
     SCOPED_TRACE(step.message);
@@ -184,6 +185,9 @@ TEST_F(ThreeInstances, AConductorOnADrivesViewersOnBAndCOnOneClock) {
     }
   }
   EXPECT_LT(max_skew, tick) << "B and C differ by more than one tick";
+  // the room's setting is the row's, on every instance
+  for (int i = 0; i < 3; ++i)
+    EXPECT_EQ(json::parse(http(port(i), "GET", "/api/rooms/" + room).body).at("music_aloud"), "all");
   std::printf("[ figure ] score-time skew between instances B and C: %.1f us\n", max_skew * 1e6);
 
   // two conductors on two instances are ordered by the row: every state once, in seq order
