@@ -58,6 +58,7 @@ struct RoomInfo {
   std::size_t clients = 0;
   std::int64_t created_us = 0;
   std::size_t capacity = 0;  // the WebSockets the room admits (all instances together)
+  proto::Aloud music_aloud = proto::Aloud::conductor;  // the state's (GET /api/rooms/{id})
 };
 
 // The WebSockets one room admits (serve --room-capacity; with --store, across every instance).
@@ -85,7 +86,8 @@ class Room : public std::enable_shared_from_this<Room> {
 
   // A room in `state` (read from its row) whose controls go to `relay` (the shared mode). Such
   // a room does not pause itself at the end of the score (a state change is a row's): it asks
-  // the relay to, and holds the last pose until the paused state comes back.
+  // the relay to, and holds the last pose until the paused state comes back. An empty relay:
+  // an in-process room that starts in `state` (POST /api/rooms's settings).
   Room(boost::asio::any_io_executor ex, std::string id, proto::ScoreRef score,
        std::shared_ptr<const scores::Compiled> compiled, double tick_rate, Metrics& metrics,
        double phase, proto::RoomState state, std::int64_t created_us, Relay relay);
@@ -127,7 +129,7 @@ class Room : public std::enable_shared_from_this<Room> {
     std::weak_ptr<Peer> peer;  // expired: pruned at the next tick
     Peer* key;                 // the same peer; used by tick() after the pruning
   };
-  void update_info();  // info_clients_ = members_.size()
+  void update_info();  // info_clients_ = members_.size(), info_aloud_ = the state's
   void schedule();
   void tick();
   void broadcast_state(const Peer* sender, const proto::ClientId& id);
@@ -160,6 +162,7 @@ class Room : public std::enable_shared_from_this<Room> {
   std::size_t capacity_ = kDefaultRoomCapacity;
   mutable std::mutex info_mu_;  // guards info_clients_ for info()
   std::size_t info_clients_ = 0;
+  proto::Aloud info_aloud_ = proto::Aloud::conductor;
   const std::int64_t created_us_;
 };
 

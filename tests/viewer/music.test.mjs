@@ -5,9 +5,11 @@
 // play, a seek, a loop's wrap and a tempo of 0.75: over a second of readings the median within
 // 20 ms and the 90th percentile within 40 ms (one reading of the element's clock may be off by
 // an output buffer). Without music the metronome's clicks are on the counts and, checked by the
-// audio clock later, within 5 ms of the frames' clock.
+// audio clock later, within 5 ms of the frames' clock. The room's music_aloud picks the
+// tablets that play by default, and a tablet's own Sound switch overrides it.
 // Autoplay is allowed by a launch flag of this test's browser only.
-// ARABESQUE_MUSIC_DRIFT_SECONDS=60 also plays that long and checks the drift (make music-drift).
+// ARABESQUE_MUSIC_DRIFT_SECONDS=N also plays N s and checks the drift (make music-drift, 60 s;
+// make music-bench, 300 s).
 import { test, before, after } from 'node:test';
 import assert from 'node:assert/strict';
 import { execFileSync } from 'node:child_process';
@@ -43,8 +45,6 @@ async function tablet(room, role) {
   const page = await context.newPage();
   const errors = [];
   page.on('pageerror', (e) => errors.push(e.message));
-  // the tablet plays aloud (its own choice, kept in localStorage)
-  await page.addInitScript(() => localStorage.setItem('arabesque.sound', JSON.stringify({ aloud: true })));
   await page.goto(`${base}/?room=${room}&role=${role}&avatar=avatars/default.glb`);
   await page.waitForFunction(() => {
     const d = window.__arabesque;
@@ -64,6 +64,7 @@ async function agreement(page, ms = 1000) {
   return page.evaluate(async (ms) => {
     const room = window.__arabesque.room;
     const out = [];
+    const since = [];
     const why = [];
     const end = performance.now() + ms;
     while (performance.now() < end) {
@@ -84,9 +85,10 @@ async function agreement(page, ms = 1000) {
         continue;
       }
       out.push(pos - (st.scoreTime + ((now - st.sampledAt) / 1000) * st.room.tempo));
+      since.push(now - (room.sound.stats.seekAt || 0)); // ms since the music last jumped
     }
     out.why = why;
-    return { d: out, why: why.slice(0, 5).join(','), stats: JSON.stringify(room.sound.stats), aloud: room.sound.aloud };
+    return { d: out, since, why: why.slice(0, 5).join(','), stats: JSON.stringify(room.sound.stats), aloud: room.sound.aloud };
   }, ms);
 }
 
@@ -114,7 +116,8 @@ async function settle(pages, what, wait = 2500) {
 }
 
 test('the music follows the frames on a conductor and two viewers: play, seek, loop wrap, tempo 0.75', async () => {
-  const room = await createRoom(base, SCORE);
+  // every tablet plays aloud: the room's setting
+  const room = await createRoom(base, SCORE, { music_aloud: 'all' });
   const conductor = await tablet(room, 'conductor');
   const viewers = [await tablet(room, 'viewer'), await tablet(room, 'viewer')];
   const all = [conductor, ...viewers];
@@ -146,17 +149,72 @@ test('the music follows the frames on a conductor and two viewers: play, seek, l
     await send({ type: 'seek', bar: 1, count: 1 });
     await send({ type: 'tempo', factor: 1 });
     await send({ type: 'loop', from_bar: 1, to_bar: 8 });
+    // every 5 s, 600 ms of readings on each tablet (at the same time); the loop of bars 1-8
+    // (32 s) wraps about every 32 s, and the music jumps there
     const drift = [];
+    const steady = []; // the readings more than 2 s after the music's last jump
+    const minutes = [];
     for (let s = 0; s < DRIFT_SECONDS; s += 5) {
       await new Promise((r) => setTimeout(r, 4400));
-      for (const t of all) drift.push(...(await agreement(t.page, 600)).d);
+      const got = await Promise.all(all.map((t) => agreement(t.page, 600)));
+      for (const { d, since } of got) {
+        drift.push(...d);
+        d.forEach((x, i) => { if (since[i] > 2000) steady.push(x); });
+        (minutes[Math.floor(s / 60)] ||= []).push(...d);
+      }
     }
+    const summary = (xs) => {
+      const a = xs.map(Math.abs).sort((x, y) => x - y);
+      const q = (p) => `${(a[Math.min(a.length - 1, Math.floor(a.length * p))] * 1000).toFixed(1)} ms`;
+      const mean = xs.reduce((u, v) => u + v, 0) / xs.length;
+      return `median ${q(0.5)}, p95 ${q(0.95)}, worst ${q(1)}, mean (signed) ${(mean * 1000).toFixed(1)} ms, ${xs.length} readings`;
+    };
+    console.log(`drift over ${DRIFT_SECONDS} s on 3 tablets: ${summary(drift)}`);
+    console.log(`  of which more than 2 s after a jump of the music (loop wrap): ${summary(steady)}`);
+    minutes.forEach((m, i) => console.log(`  minute ${i + 1}: ${summary(m)}`));
     const sorted = drift.map(Math.abs).sort((a, b) => a - b);
-    console.log(`drift over ${DRIFT_SECONDS} s on 3 tablets: median ${(sorted[sorted.length >> 1] * 1000).toFixed(1)} ms, ` +
-      `p95 ${(sorted[Math.floor(sorted.length * 0.95)] * 1000).toFixed(1)} ms, worst ${(sorted[sorted.length - 1] * 1000).toFixed(1)} ms`);
     assert.ok(sorted[Math.floor(sorted.length * 0.95)] < 0.01, 'drift under 10 ms (95th percentile)');
   }
   for (const t of all) {
+    assert.deepEqual(t.errors, []);
+    await t.context.close();
+  }
+});
+
+// The room's music_aloud (proto/README.md) picks the tablets that play by default; a tablet's
+// own Sound switch overrides it there, and keeps doing so when the conductor changes it.
+test('the room decides which tablets play aloud, and a tablet\'s own switch overrides it', async () => {
+  const room = await createRoom(base, SCORE); // the default: the conductor's tablet only
+  const conductor = await tablet(room, 'conductor');
+  const viewer = await tablet(room, 'viewer');
+  const aloud = (t) => t.page.evaluate(() => ({ ...window.__arabesque.aloud, sound: window.__arabesque.room.sound.aloud }));
+  const until = (t, on) => t.page.waitForFunction((on) => window.__arabesque.room.sound.aloud === on, on, { timeout: 5000 });
+  assert.deepEqual(await aloud(conductor), { on: true, own: null, room: 'conductor', sound: true });
+  assert.deepEqual(await aloud(viewer), { on: false, own: null, room: 'conductor', sound: false });
+  assert.equal(await viewer.page.evaluate(() => document.getElementById('aloud-select').disabled), true);
+  assert.equal(await viewer.page.evaluate(() => document.getElementById('sound-toggle').disabled), false);
+  await conductor.page.evaluate(() => window.__arabesque.room.conn.send({ type: 'play' }));
+  await conductor.page.waitForFunction(() => window.__arabesque.room.sound.el && !window.__arabesque.room.sound.el.paused, null, { timeout: 10000 });
+  assert.equal(await viewer.page.evaluate(() => !window.__arabesque.room.sound.el || window.__arabesque.room.sound.el.paused), true, 'the viewer is silent');
+  // the viewer's own switch: on, whatever the room says
+  await viewer.page.evaluate(() => document.getElementById('sound-toggle').click());
+  await until(viewer, true);
+  await viewer.page.waitForFunction(() => !window.__arabesque.room.sound.el.paused, null, { timeout: 10000 });
+  // the conductor silences the room by its setting: the conductor stops, the viewer keeps its choice
+  await conductor.page.evaluate(() => {
+    const s = document.getElementById('aloud-select');
+    s.value = 'none';
+    s.dispatchEvent(new Event('change'));
+  });
+  await until(conductor, false);
+  await viewer.page.waitForFunction(() => window.__arabesque.aloud.room === 'none', null, { timeout: 5000 });
+  assert.deepEqual(await aloud(viewer), { on: true, own: true, room: 'none', sound: true });
+  assert.equal(await viewer.page.evaluate(() => document.getElementById('aloud-select').value), 'none');
+  await conductor.page.waitForFunction(() => window.__arabesque.room.sound.el.paused, null, { timeout: 5000 });
+  // every tablet: the conductor plays again
+  await conductor.page.evaluate(() => window.__arabesque.room.conn.send({ type: 'music_aloud', tablets: 'all' }));
+  await until(conductor, true);
+  for (const t of [conductor, viewer]) {
     assert.deepEqual(t.errors, []);
     await t.context.close();
   }

@@ -36,12 +36,26 @@ const kIntegrateBelow = 0.03; // s: larger errors (after a seek) are not integra
 const kRateEvery = 200; // ms between two rate changes
 const kLookahead = 0.25; // s of audio clock scheduled ahead
 const kJump = 0.03; // s: a change of the frames' time this far from the prediction is a jump
+// Chromium's media pipeline plays a rate within about 0.1 % of 1 unstretched (its WSOLA
+// time-stretcher is bypassed) and any other rate through WSOLA, whose output runs a few ms
+// apart from the bypass's: every switch between the two moves the music by that much. So a
+// rate is never put within kBypass of 1 (it goes to 1 ± kBypass by the sign of the nudge
+// wanted): the element stays on one path at tempo 1 too, as it does at any other tempo.
+const kBypass = 0.0025;
+
+/** `rate`, moved out of the bypass band around 1 towards `sign` (>= 0: faster). */
+function offBypass(rate, sign) {
+  if (Math.abs(rate - 1) >= kBypass) return rate;
+  return sign >= 0 ? 1 + kBypass : 1 - kBypass;
+}
 
 export class RoomSound {
   /** @param room js/room.js's Room (state, signals, hello) */
   constructor(room) {
     this.room = room;
-    this.aloud = false; // the tablet plays sound at all (the mute switch)
+    this.aloud = false; // the tablet plays sound at all (the room's setting or its own switch)
+    this.blocked = false; // the browser refused to start sound before a touch (autoplay policy)
+    this.onBlocked = null; // called when `blocked` becomes true
     this.metronome = false; // clicks when the score has no recording
     this.subdivide = false;
     this.el = null; // the <audio> element of the loaded recording
@@ -67,7 +81,7 @@ export class RoomSound {
     });
     // the rule runs on its own timer (the page may draw slowly), and after every drawn frame
     this.timer = setInterval(() => {
-      if (this.room.hello) this.update(performance.now());
+      if (this.room.hello) this.update();
       this.#scheduleClicks();
     }, 40);
   }
@@ -95,14 +109,30 @@ export class RoomSound {
       if (this.el) this.el.pause();
       this.#cancelClicks();
     }
-    this.update(performance.now());
+    this.update();
+  }
+
+  /** In a touch's handler: starts the sound the browser refused before one. */
+  unblock() {
+    this.blocked = false;
+    audioContext();
+    if (this.aloud && this.el && this.el.paused) this.#play(this.el);
+    this.update();
+  }
+
+  #play(el) {
+    el.play().catch((e) => {
+      if (e.name !== 'NotAllowedError' || this.blocked) return;
+      this.blocked = true;
+      if (this.onBlocked) this.onBlocked();
+    });
   }
 
   setMetronome(on, subdivide = this.subdivide) {
     this.metronome = on;
     this.subdivide = subdivide;
     this.#cancelClicks();
-    this.update(performance.now());
+    this.update();
   }
 
   /** The hello's (or a music message's) recording: load it unless this tablet has it. */
@@ -194,7 +224,10 @@ export class RoomSound {
   }
 
   /** Follows the target now (every 40 ms, and after each drawn frame). */
-  update(now) {
+  update() {
+    // the time of this reading of the element's clock, not the animation frame's start (a late
+    // frame's timestamp would make the music look ahead by the lateness, and be held back)
+    const now = performance.now();
     if (this.room.buffer.offset !== null && this.states.length) this.#learnFrameBias(now);
     const g = this.target(now);
     const p = this.predicted;
@@ -216,6 +249,14 @@ export class RoomSound {
     }
     const err = el.currentTime - rec; // > 0: the music is ahead of the dancer
     this.stats.lastError = err;
+    if (this.afterSeek && !el.seeking && !el.paused && el.currentTime > this.seekedTo + 0.02) {
+      // the first reading once a seek has landed and plays teaches the lead, however far off
+      // it is (a lead learnt on a stalled seek would otherwise make every later seek overshoot
+      // past kHardSeek and seek again, never reaching a reading to learn from)
+      this.afterSeek = false;
+      this.seekLead = Math.max(0, Math.min(0.4, this.seekLead - err));
+      this.stats.seekLead = this.seekLead;
+    }
     if (el.paused || jumped || Math.abs(err) > kHardSeek) {
       if (!el.seeking || jumped) {
         // aim where the target will be when the seek is done: its lead is learnt from the error
@@ -224,17 +265,14 @@ export class RoomSound {
         this.seekedTo = el.currentTime;
         this.afterSeek = true;
         this.stats.seeks++;
+        this.stats.seekAt = performance.now();
       }
-      el.playbackRate = g.tempo * (1 - Math.max(-kMaxNudge, Math.min(kMaxNudge, this.integral / kIntegral)));
+      const start = -Math.max(-kMaxNudge, Math.min(kMaxNudge, this.integral / kIntegral));
+      el.playbackRate = offBypass(g.tempo * (1 + start), start);
       this.smoothed = null;
       this.lastFollow = 0;
-      if (el.paused) el.play().catch(() => {});
+      if (el.paused && !this.blocked) this.#play(el);
       return;
-    }
-    if (this.afterSeek && el.currentTime > this.seekedTo + 0.02) {  // it has started moving
-      this.afterSeek = false;
-      this.seekLead = Math.max(0, Math.min(0.4, this.seekLead - err));
-      this.stats.seekLead = this.seekLead;
     }
     const now = performance.now();
     const dt = this.lastFollow ? Math.min(0.25, (now - this.lastFollow) / 1000) : 0;
@@ -248,7 +286,7 @@ export class RoomSound {
     if (nudge === want && Math.abs(this.smoothed) < kIntegrateBelow) this.integral += this.smoothed * dt;
     // a rate change is not free (the time-stretcher restarts): in steps of kRateStep, at most
     // every kRateEvery
-    const rate = g.tempo * (1 + Math.round(nudge / kRateStep) * kRateStep);
+    const rate = offBypass(g.tempo * (1 + Math.round(nudge / kRateStep) * kRateStep), want);
     if (Math.abs(rate - el.playbackRate) > 1e-9 && now - this.rateAt >= kRateEvery) {
       el.playbackRate = rate;
       this.rateAt = now;
@@ -284,7 +322,13 @@ export class RoomSound {
     const g = this.predicted;
     if (!g || !g.playing) return;
     const ctx = audioContext();
+    if (ctx && ctx.state === 'suspended' && !this.blocked) {
+      // not started in a touch: the browser holds it until one (unblock)
+      this.blocked = true;
+      if (this.onBlocked) this.onBlocked();
+    }
     if (!ctx || ctx.state !== 'running') return;
+    if (this.blocked) this.blocked = false;
     const now = performance.now();
     const ts = ctx.getOutputTimestamp();
     const g2 = this.target(now);
