@@ -246,4 +246,21 @@ bool write_gltf(const tinygltf::Model& model, const std::string& path) {
   return io.WriteGltfSceneToFile(&m, path, false, false, true, false);
 }
 
+tinygltf::Model make_octopus_rig() {
+  tinygltf::Model m;
+  m.asset.version = "2.0";
+  for (int i = 0; i < 8; ++i) {
+    tinygltf::Node n;
+    n.name = "tentacle_" + std::to_string(i);
+    n.translation = {0.0, 0.2, 0.0};
+    if (i < 7) n.children = {i + 1};
+    m.nodes.push_back(n);
+  }
+  m.scenes.resize(1);
+  m.scenes[0].nodes = {0};
+  m.buffers.resize(1);
+  m.buffers[0].data = {0, 0, 0, 0};
+  return m;
+}
+
 }  // namespace test_support

@@ -25,6 +25,9 @@ enum class Naming { mixamo, unreal, unity, vrm0 };
 
 tinygltf::Model make_odd_rig(Naming naming, float scale = 1.0f);
 
+// A rig that is not a humanoid: a chain of eight "tentacle_N" nodes, no mesh, a 4-byte buffer.
+tinygltf::Model make_octopus_rig();
+
 // Writes the model as .gltf JSON with its buffer in a .bin next to it (the external-buffer case
 // of a glTF file). False when writing failed.
 bool write_gltf(const tinygltf::Model& model, const std::string& path);

@@ -16,18 +16,7 @@ int main(int argc, char** argv) {
   const float scale = argc > 3 ? std::strtof(argv[3], nullptr) : 1.0f;
   tinygltf::Model m;
   if (kind == "octopus") {
-    m.asset.version = "2.0";
-    for (int i = 0; i < 8; ++i) {
-      tinygltf::Node n;
-      n.name = "tentacle_" + std::to_string(i);
-      n.translation = {0.0, 0.2, 0.0};
-      if (i < 7) n.children = {i + 1};
-      m.nodes.push_back(n);
-    }
-    m.scenes.resize(1);
-    m.scenes[0].nodes = {0};
-    m.buffers.resize(1);
-    m.buffers[0].data = {0, 0, 0, 0};
+    m = test_support::make_octopus_rig();
   } else {
     using test_support::Naming;
     const Naming n = kind == "mixamo"   ? Naming::mixamo

@@ -237,21 +237,9 @@ TEST(OddRig, KeyPosesAreSolvedOnTheAvatarsProportions) {
 
 // A rig that is not a humanoid: the error names the bones it lacks.
 TEST(OddRig, ANonHumanoidRigIsRefusedNamingTheMissingBones) {
-  tinygltf::Model m;
-  m.asset.version = "2.0";
-  for (int i = 0; i < 8; ++i) {
-    tinygltf::Node n;
-    n.name = "tentacle_" + std::to_string(i);
-    n.translation = {0.0, 0.2, 0.0};
-    if (i < 7) n.children = {i + 1};
-    m.nodes.push_back(n);
-  }
-  m.scenes.resize(1);
-  m.scenes[0].nodes = {0};
+  const tinygltf::Model m = test_support::make_octopus_rig();
   TempDir dir;
   const std::string file = (dir.path / "octopus.gltf").string();
-  m.buffers.resize(1);
-  m.buffers[0].data = {0, 0, 0, 0};
   ASSERT_TRUE(test_support::write_gltf(m, file));
   const avatar::RigLoad r = avatar::load_rig(file);
   EXPECT_FALSE(r.rig);
