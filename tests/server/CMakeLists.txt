@@ -17,7 +17,12 @@ target_include_directories(server_test_pg PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(server_test_pg PUBLIC PostgreSQL::PostgreSQL)
 add_executable(pg_fixture support/pg_fixture.cpp)
 target_link_libraries(pg_fixture PRIVATE server_test_pg)
-set(PG_TEST_DIR ${CMAKE_BINARY_DIR}/pg-test-cluster)
+# The cluster lives under /tmp, one folder per build folder, not inside the build: PostgreSQL runs
+# as the postgres user, which may not be allowed into the folders above it (a home folder, a
+# checkout made with mktemp).
+string(MD5 _pg_key "${CMAKE_BINARY_DIR}")
+string(SUBSTRING "${_pg_key}" 0 12 _pg_key)
+set(PG_TEST_DIR /tmp/arabesque-pg-test-${_pg_key})
 add_test(NAME server_pg_start COMMAND pg_fixture start ${PG_TEST_DIR})
 add_test(NAME server_pg_stop COMMAND pg_fixture stop ${PG_TEST_DIR})
 set_tests_properties(server_pg_start PROPERTIES FIXTURES_SETUP pg LABELS server)

@@ -45,6 +45,8 @@ int run(std::vector<std::string> args, const std::string& log) {
       dup2(fd, 2);
       close(fd);
     }
+    // the postgres user may not be allowed into the test's working folder
+    if (chdir("/") != 0) _exit(126);
     std::vector<char*> argv;
     for (auto& a : args) argv.push_back(a.data());
     argv.push_back(nullptr);
