@@ -99,6 +99,11 @@ void solve_arm(Ctx& c, Side s, float widen, glm::vec3* wrist_out) {
       const float lat = glm::dot(h, outward);
       if (lat < -kElbowSideTol || (std::abs(lat) <= kElbowSideTol && glm::dot(h, body * kFront) > 0)) h = -h;
     }
+    // a position that holds the elbow above the horizontal (en haut) turns h up about u
+    if (e.elbow_lift_deg != 0.0f) {
+      const glm::vec3 lift = perpendicular(up, u, h);
+      h = safe_normalize(std::cos(e.elbow_lift_deg * kDeg) * h + std::sin(e.elbow_lift_deg * kDeg) * lift, h);
+    }
     bend_dir = h;
     if (straight) {
       elbow = shoulder + u * am.upper;

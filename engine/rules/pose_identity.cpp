@@ -29,7 +29,7 @@ consteval std::size_t field_count() {
 // read is named in the comment at the end. Adding a field to PoseSpec (or to the structs it is
 // made of) changes a count below and stops the build here until the field is listed.
 static_assert(field_count<score::StavePoint>() == 3, "StavePoint changed: update visit_solve_fields");
-static_assert(field_count<ExtremityState>() == 12, "ExtremityState changed: update visit_solve_fields");
+static_assert(field_count<ExtremityState>() == 13, "ExtremityState changed: update visit_solve_fields");
 static_assert(field_count<CentreState>() == 4, "CentreState changed: update visit_solve_fields");
 static_assert(field_count<FeetState>() == 3, "FeetState changed: update visit_solve_fields");
 static_assert(field_count<Effort>() == 3, "Effort changed: update visit_solve_fields");
@@ -53,6 +53,7 @@ void visit_solve_fields(const PoseSpec& s, F& f) {
     f(e.shape);
     f(e.palm_down);
     f(e.palm_back);
+    f(e.elbow_lift_deg);
     f(e.elbow_deg);
     f(e.from_named_feet);
     f(e.bend.has_value());

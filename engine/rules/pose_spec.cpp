@@ -30,6 +30,7 @@ void set_arms(PoseSpec& spec, const score::ArmsSign& a, const Preset& p) {
     e.shape = t.shape;
     e.palm_down = t.palm_down;
     e.palm_back = t.palm_back;
+    e.elbow_lift_deg = t.elbow_lift_deg;
     e.elbow_deg = t.elbow_deg;
     e.pos = a.pos;
   }

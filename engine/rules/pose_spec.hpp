@@ -32,6 +32,7 @@ struct ExtremityState {
   float palm_down = 0.0f;
   float palm_back = 0.0f;  // towards the body (ArmTarget::palm_back)
   float elbow_deg = 0.0f;  // a named rounded position's elbow angle (0: Settings::rounded_deg)
+  float elbow_lift_deg = 0.0f;  // ArmTarget::elbow_lift_deg
   bool from_named_feet = false;  // placed by the feet position rule, not by H/W/DEPTH
   std::optional<score::StavePoint> bend;  // explicit elbow / knee (Eq. 6)
   score::SourcePos pos;       // the statement that placed it

@@ -10,8 +10,8 @@ using score::StavePoint;
 constexpr std::size_t idx(ArmPosition p) { return static_cast<std::size_t>(p); }
 
 ArmTarget rounded(double h, double w, Depth d, float elbow_deg, float palm_down = 0.0f,
-                  float palm_back = 0.0f) {
-  return {StavePoint{h, w, d}, ArmShape::rounded, palm_down, palm_back, elbow_deg};
+                  float palm_back = 0.0f, float elbow_lift_deg = 0.0f) {
+  return {StavePoint{h, w, d}, ArmShape::rounded, palm_down, palm_back, elbow_deg, elbow_lift_deg};
 }
 ArmTarget straight(double h, double w, Depth d) {
   return {StavePoint{h, w, d}, ArmShape::straight, 1.0f, 0.0f, 0.0f};
@@ -19,7 +19,7 @@ ArmTarget straight(double h, double w, Depth d) {
 
 // The elbow of each rounded position (degrees): one angle cannot serve them all on an arm of
 // 30 + 24 cm with an 18 cm hand. En avant needs about 115° or rounder (100-104° here) to hold the hands at the lower ribs
-// 18-32 cm in front of the body, en haut about 135° or rounder (121-123° here, so the forearms lean in 30° and the fingers
+// 18-32 cm in front of the body, en haut about 135° or rounder (120° here, with the elbows lifted, so the forearms lean in 30° and the fingers
 // meet) to frame the head, while bras bas, first and
 // second sit well at 150-165° (the project's own measurements on the default dancer, issue 13).
 struct Elbows {
@@ -59,9 +59,12 @@ void fill_arms(Preset& p, const Elbows& e) {
   // fifth en avant: rounded in front at the height of the lower ribs
   a[idx(ArmPosition::fifth_en_avant)] = {rounded(3.42, 0.28, Depth::front, e.avant),
                                          rounded(3.42, 0.28, Depth::front, e.avant)};
-  // fifth en haut: above and a little in front of the head, seen without raising the eyes
-  a[idx(ArmPosition::fifth_en_haut)] = {rounded(5.6, 0.28, Depth::front, e.haut),
-                                        rounded(5.6, 0.28, Depth::front, e.haut)};
+  // fifth en haut: above and a little in front of the head, seen without raising the eyes; the
+  // elbows held 30° above the horizontal about the shoulder-wrist line, so that on the default
+  // dancer the forearms rise about 44° and the hands, continuing the curve, about 20°: the
+  // fingers do not point up
+  a[idx(ArmPosition::fifth_en_haut)] = {rounded(5.6, 0.26, Depth::front, e.haut, 0.0f, 0.0f, 30.0f),
+                                        rounded(5.6, 0.26, Depth::front, e.haut, 0.0f, 0.0f, 30.0f)};
   // second: a little in front of the shoulder line, sloping gently down, hands in the line of
   // sight
   const ArmTarget second = rounded(3.55, 0.92, Depth::front, e.second, 0.4f);
@@ -84,7 +87,7 @@ Preset make_cecchetti() {
   p.hand.thumb_opposition = 30;
   p.hand.thumb_proximal = -20;
   p.hand.thumb_distal = -20;
-  fill_arms(p, {155.0f, 155.0f, 102.0f, 123.0f, 156.0f, 158.0f});
+  fill_arms(p, {155.0f, 155.0f, 102.0f, 120.0f, 156.0f, 158.0f});
   return p;
 }
 
@@ -97,7 +100,7 @@ Preset make_vaganova() {
   // second a little higher, just below the shoulder.
   p.rounded_deg = 160.0f;
   p.turnout_deg = 90.0f;
-  fill_arms(p, {157.0f, 160.0f, 104.0f, 123.0f, 162.0f, 160.0f});
+  fill_arms(p, {157.0f, 160.0f, 104.0f, 120.0f, 162.0f, 160.0f});
   auto& a = p.arms;
   a[idx(ArmPosition::fifth_en_avant)] = {rounded(3.32, 0.28, Depth::front, 104.0f),
                                          rounded(3.32, 0.28, Depth::front, 104.0f)};
@@ -117,7 +120,7 @@ Preset make_rad() {
   // forced 90°, so the default is 80°; demi-bras lies between first and second.
   p.rounded_deg = 150.0f;
   p.turnout_deg = 80.0f;
-  fill_arms(p, {152.0f, 152.0f, 100.0f, 121.0f, 155.0f, 155.0f});
+  fill_arms(p, {152.0f, 152.0f, 100.0f, 120.0f, 155.0f, 155.0f});
   auto& a = p.arms;
   const ArmTarget second = rounded(3.6, 0.92, Depth::front, 155.0f, 0.4f);
   a[idx(ArmPosition::second)] = {second, second};

@@ -24,6 +24,8 @@ struct ArmTarget {
   float palm_down = 0.0f;   // 0: palm faces the inside of the arm's curve; 1: palm faces down
   float palm_back = 0.0f;   // 0: as palm_down says; 1: palm faces the body (a low oval's hands)
   float elbow_deg = 0.0f;   // rounded: the elbow's angle in this position (0: Preset::rounded_deg)
+  float elbow_lift_deg = 0.0f;  // rounded: the elbow turned up about the shoulder-wrist line from
+                                // the horizontal (a fifth en haut's oval: the elbow above the hands)
 };
 
 // Finger flexions of the classical hand, degrees (negative curls towards the palm).

@@ -106,16 +106,22 @@ TEST(Arms, RoundedArmsHoldTheirPositionsElbowAngleAndTheElbowContinuesTheSlope) 
     const Solved s = one(std::string("  arms ") + pos + "\n");
     ASSERT_EQ(s.world.size(), 1u);
     const WorldPose& w = s.world[0];
-    const float want = preset(score::Style::cecchetti).arms[static_cast<std::size_t>(id)][0].elbow_deg;
+    const auto& target = preset(score::Style::cecchetti).arms[static_cast<std::size_t>(id)][0];
     for (auto side : {skeleton::Side::left, skeleton::Side::right}) {
-      EXPECT_NEAR(elbow_angle(w, side), want, 0.5f);
-      // the elbow leaves the shoulder-wrist line horizontally: neither dropped nor raised
+      EXPECT_NEAR(elbow_angle(w, side), target.elbow_deg, 0.5f);
+      // the elbow leaves the shoulder-wrist line horizontally (neither dropped nor raised), or
+      // turned up about it by the position's elbow_lift_deg (en haut): the offset's angle above
+      // the horizontal direction perpendicular to the line
       const auto a = skeleton::arm(side);
       const glm::vec3 sh = P(w, a.upper), wr = P(w, a.hand), el = P(w, a.lower);
       const glm::vec3 u = glm::normalize(wr - sh);
       const glm::vec3 inner = sh + u * glm::dot(el - sh, u);
       const glm::vec3 off = glm::normalize(el - inner);
-      EXPECT_LT(std::abs(off.y), 0.05f) << "elbow offset " << off.x << "," << off.y << "," << off.z;
+      const glm::vec3 horizontal = glm::normalize(glm::cross(glm::vec3(0, 1, 0), u));
+      const glm::vec3 raise = glm::normalize(glm::vec3(0, 1, 0) - u * u.y);
+      const float lift = std::atan2(glm::dot(off, raise), std::abs(glm::dot(off, horizontal))) / kDeg;
+      EXPECT_NEAR(lift, target.elbow_lift_deg, 1.5f)
+          << "elbow offset " << off.x << "," << off.y << "," << off.z;
     }
   }
 }
