@@ -9,7 +9,7 @@ RUN apt-get update \
  && DEBIAN_FRONTEND=noninteractive apt-get install -y --no-install-recommends \
       ca-certificates cmake ninja-build g++ \
       libboost1.81-dev nlohmann-json3-dev libglm-dev libtinygltf-dev libsqlite3-dev libpq-dev \
-      libgtest-dev libgmock-dev nodejs npm \
+      libgtest-dev libgmock-dev liburing-dev nodejs npm \
  && rm -rf /var/lib/apt/lists/*
 WORKDIR /src
 COPY . .
@@ -23,7 +23,7 @@ RUN cd web-viewer && npm ci --omit=dev --no-audit --no-fund
 FROM debian:bookworm-slim AS runtime
 RUN apt-get update \
  && DEBIAN_FRONTEND=noninteractive apt-get install -y --no-install-recommends \
-      libsqlite3-0 libpq5 libtinygltf2d curl ca-certificates \
+      libsqlite3-0 libpq5 libtinygltf2d liburing2 curl ca-certificates \
  && rm -rf /var/lib/apt/lists/* \
  && useradd --system --uid 10001 --home-dir /var/lib/arabesque --create-home arabesque
 COPY --from=build /build/server/arabesque /usr/local/bin/arabesque
