@@ -359,22 +359,25 @@ export class Studio {
     const v = this.v;
     this.world.updateMatrixWorld(true);
     this.centres = [];
+    const whole = this.focusPart === 'whole' && this.piece;
     for (const d of this.dancers) {
       if (!d.root.visible) continue;
       if (d.hips) {
         d.hips.getWorldPosition(v);
         this.centres.push([v.x, v.z]);
       }
-      for (const name of FOCUS[this.focusPart].joints) {
+      // with the piece's volume: every joint, reaching up as the volume does (setPieceVolume),
+      // so that a pose of the piece never leaves it and the camera stays put
+      const names = whole ? this.jointNames : FOCUS[this.focusPart].joints;
+      for (const name of names) {
         const b = d.bones.get(name);
         if (!b) continue;
         b.getWorldPosition(v);
         box.expandByPoint(v);
-        const lift = REACH[name];
+        const lift = whole ? (name === 'head' ? REACH.head : PIECE_REACH.up) : REACH[name];
         if (lift) box.expandByPoint(v.set(v.x, v.y + lift, v.z));
       }
     }
-    const whole = this.focusPart === 'whole' && this.piece;
     if (box.isEmpty() && !whole) return;
     if (!box.isEmpty()) {
       if (this.focusPart !== 'arms') box.min.y = Math.min(box.min.y, 0); // the feet on the floor

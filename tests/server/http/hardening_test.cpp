@@ -105,10 +105,14 @@ TEST(Hardening, IdleConnectionsDoNotStarveHealthChecksOrJoins) {
     idle.push_back(fd);
   }
   std::this_thread::sleep_for(300ms);
+  // each answer is awaited for less than the head timeout under pressure, after which the idle
+  // connections would be closed anyway: a starved request still fails, a machine busy with
+  // other tests (the flood's closes and accepts are thousands of system calls) does not
+  const auto patience = server::http::kPressureReadTimeout - 1s;
   int answered = 0;
   for (int i = 0; i < 10; ++i) {
     try {
-      if (http(s.port(), "GET", "/livez", {}, {}, {}, 2s).status == 200) ++answered;
+      if (http(s.port(), "GET", "/livez", {}, {}, {}, patience).status == 200) ++answered;
     } catch (const std::exception&) {
     }
   }
@@ -121,8 +125,8 @@ TEST(Hardening, IdleConnectionsDoNotStarveHealthChecksOrJoins) {
     ::close(fd);
     fd = idle_connection(s.port());
   }
-  EXPECT_EQ(http(s.port(), "GET", "/readyz", {}, {}, {}, 2s).status, 200u);
-  EXPECT_EQ(http(s.port(), "GET", "/api/scores", {}, {}, {}, 2s).status, 200u);
+  EXPECT_EQ(http(s.port(), "GET", "/readyz", {}, {}, {}, patience).status, 200u);
+  EXPECT_EQ(http(s.port(), "GET", "/api/scores", {}, {}, {}, patience).status, 200u);
   for (int fd : idle)
     if (fd >= 0) ::close(fd);
 }
