@@ -1,5 +1,7 @@
 #include "server/config.hpp"
 
+#include "server/rooms/room.hpp"
+
 #include <boost/asio/ip/address.hpp>
 
 #include <cmath>
@@ -228,9 +230,12 @@ Config parse_config(int argc, char** argv, int first,
     else
       c.room_expiry_s = v;
   }
+  c.room_capacity = rooms::kDefaultRoomCapacity;
   if (get("--room-capacity")) {
-    if (!number(*get("--room-capacity"), 1, 4096, v) || v != std::floor(v))
-      c.error = "--room-capacity takes an integer 1-4096, not \"" + *get("--room-capacity") + "\"";
+    if (!number(*get("--room-capacity"), 1, static_cast<double>(rooms::kMaxRoomCapacity), v) ||
+        v != std::floor(v))
+      c.error = "--room-capacity takes an integer 1-" + std::to_string(rooms::kMaxRoomCapacity) +
+                ", not \"" + *get("--room-capacity") + "\"";
     else
       c.room_capacity = static_cast<std::size_t>(v);
   }

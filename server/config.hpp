@@ -30,7 +30,8 @@ struct Config {
   std::uint64_t max_db_bytes = 0;    // storage quota for the SQLite database; 0: none
   std::string store;                 // a postgresql:// URI; empty: SQLite in data_dir
   double room_expiry_s = 600;        // shared mode: a room with no socket anywhere this long ends
-  std::size_t room_capacity = 64;    // WebSockets per room (shared mode: over all instances)
+  std::size_t room_capacity = 64;    // WebSockets per room (shared mode: over all instances);
+                                     // parse_config sets rooms::kDefaultRoomCapacity
   bool help = false;
   std::string error;  // non-empty: a usage error
 };

@@ -113,11 +113,11 @@ void Room::tick() {
         proto::encode_frame(h, engine::skeleton::kJointCount, poses_, frame->payload());
     if (r) {
       const std::shared_ptr<const ws::WireFrame> shared = std::move(frame);
-      // the members were pruned above and none can go away during this loop (a peer is
+      // The members were pruned above and none can go away during this loop (a peer is
       // destroyed only when the last of its handlers on this thread is released, and
-      // push_frame releases none), so the raw pointers need no weak_ptr::lock per member
-      // the sockets' sends of this tick go to the kernel together (one io_uring submission,
-      // where allowed: server/ws/send_batch.hpp), before this handler returns
+      // push_frame releases none), so the raw pointers need no weak_ptr::lock per member.
+      // The sockets' sends of this tick go to the kernel together (one io_uring submission,
+      // where allowed: server/ws/send_batch.hpp), before this handler returns.
       auto& batch = ws::SendBatch::local();
       batch.begin();
       for (const auto& m : members_) m.key->push_frame(shared);
