@@ -20,7 +20,7 @@ ArmTarget straight(double h, double w, Depth d) {
 // The elbow of each rounded position (degrees): one angle cannot serve them all on an arm of
 // 30 + 24 cm with an 18 cm hand. En avant needs about 115° or rounder (100-104° here) to hold the hands at the lower ribs
 // 18-32 cm in front of the body, en haut about 135° or rounder (120° here, with the elbows lifted, so the forearms lean in 30° and the fingers
-// meet) to frame the head, while bras bas, first and
+// meet) to frame the head, bras bas about 140° so its oval reads from the front, while first and
 // second sit well at 150-165° (the project's own measurements on the default dancer, issue 13).
 struct Elbows {
   float bas, first, avant, haut, second, demi;
@@ -49,10 +49,12 @@ void fill_combined_arms(Preset& p) {
 
 void fill_arms(Preset& p, const Elbows& e) {
   auto& a = p.arms;
-  // fifth en bas: an oval low in front of the thighs, the hands a little away from them; the
-  // wrists at shoulder width so the curved hands end a few centimetres apart (seed §5.3 g)
-  a[idx(ArmPosition::fifth_en_bas)] = {rounded(2.7, 0.17, Depth::front, e.bas, 0.0f, 0.7f),
-                                       rounded(2.7, 0.17, Depth::front, e.bas, 0.0f, 0.7f)};
+  // fifth en bas: an oval low in front of the thighs, the hands a little away from them: the
+  // elbows rounder than second's (140°) so the elbows stand out from the body and the arm turns
+  // about 40° at the elbow seen from the front, the hands carrying the curve on until the
+  // fingertips are a few centimetres apart (seed §5.3 g)
+  a[idx(ArmPosition::fifth_en_bas)] = {rounded(2.74, 0.21, Depth::front, e.bas, 0.0f, 0.65f),
+                                       rounded(2.74, 0.21, Depth::front, e.bas, 0.0f, 0.65f)};
   // first: hands at the sides, finger-tips near the outside of the thighs
   a[idx(ArmPosition::first)] = {rounded(2.68, 0.38, Depth::front, e.first),
                                 rounded(2.68, 0.38, Depth::front, e.first)};
@@ -87,7 +89,7 @@ Preset make_cecchetti() {
   p.hand.thumb_opposition = 30;
   p.hand.thumb_proximal = -20;
   p.hand.thumb_distal = -20;
-  fill_arms(p, {155.0f, 155.0f, 102.0f, 120.0f, 156.0f, 158.0f});
+  fill_arms(p, {140.0f, 155.0f, 102.0f, 120.0f, 156.0f, 158.0f});
   return p;
 }
 
@@ -100,7 +102,7 @@ Preset make_vaganova() {
   // second a little higher, just below the shoulder.
   p.rounded_deg = 160.0f;
   p.turnout_deg = 90.0f;
-  fill_arms(p, {157.0f, 160.0f, 104.0f, 120.0f, 162.0f, 160.0f});
+  fill_arms(p, {142.0f, 160.0f, 104.0f, 120.0f, 162.0f, 160.0f});
   auto& a = p.arms;
   a[idx(ArmPosition::fifth_en_avant)] = {rounded(3.32, 0.28, Depth::front, 104.0f),
                                          rounded(3.32, 0.28, Depth::front, 104.0f)};
@@ -120,7 +122,7 @@ Preset make_rad() {
   // forced 90°, so the default is 80°; demi-bras lies between first and second.
   p.rounded_deg = 150.0f;
   p.turnout_deg = 80.0f;
-  fill_arms(p, {152.0f, 152.0f, 100.0f, 120.0f, 155.0f, 155.0f});
+  fill_arms(p, {138.0f, 152.0f, 100.0f, 120.0f, 155.0f, 155.0f});
   auto& a = p.arms;
   const ArmTarget second = rounded(3.6, 0.92, Depth::front, 155.0f, 0.4f);
   a[idx(ArmPosition::second)] = {second, second};

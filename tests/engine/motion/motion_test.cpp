@@ -204,20 +204,22 @@ TEST(Motion, MovesBetweenKeys) {
 
 glm::vec3 wrist(const Pose& p, skeleton::Side s) { return p.world.pos[I(skeleton::arm(s).hand)]; }
 
-// The shortest ballet path is circular about the joint: the wrist keeps its distance from the
-// shoulder and leaves the straight chord between the keys.
+// The shortest ballet path is circular about the joint: the wrist's distance from the shoulder
+// stays between the two keys' (their elbows may differ) and the wrist leaves the straight chord
+// between the keys.
 TEST(Paths, HandMovesOnAnArcAboutTheShoulder) {
   const Motion& m = *klass().motion;
   const auto s = skeleton::Side::right;
   const std::size_t sh = I(skeleton::arm(s).upper);
   const Pose a = sample(m, 0.0), b = sample(m, 2.0);
   const glm::vec3 w0 = wrist(a, s), w1 = wrist(b, s);
-  const float r0 = glm::length(w0 - a.world.pos[sh]);
+  const float r0 = glm::length(w0 - a.world.pos[sh]), r1 = glm::length(w1 - b.world.pos[sh]);
   float off_chord = 0.0f, radius_err = 0.0f;
   for (double t = 0.1; t < 2.0; t += 0.1) {
     const Pose p = sample(m, t, effort(0, 0, 1));  // direct: the shortest path
     const glm::vec3 w = wrist(p, s);
-    radius_err = std::max(radius_err, std::abs(glm::length(w - p.world.pos[sh]) - r0));
+    const float r = glm::length(w - p.world.pos[sh]);
+    radius_err = std::max({radius_err, std::min(r0, r1) - r, r - std::max(r0, r1)});
     const glm::vec3 d = glm::normalize(w1 - w0);
     off_chord = std::max(off_chord, glm::length((w - w0) - glm::dot(w - w0, d) * d));
   }

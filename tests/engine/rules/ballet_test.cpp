@@ -179,10 +179,11 @@ TEST(Arms, RoundnessFollowsThePosition) {
       const char* pos;
       float lo, hi;
     };
-    // teacher: en avant 115° or rounder, en haut about 135° or rounder, bras bas and second
-    // 150-165°
+    // teacher: en avant 115° or rounder, en haut about 135° or rounder, second 150-165°; bras
+    // bas 135-150°, since at 155° it read straight-armed from the front (the arm turned 25° at
+    // the elbow in the picture)
     for (const Want& x : {Want{"fifth-en-avant", 100.0f, 122.0f}, Want{"fifth-en-haut", 120.0f, 140.0f},
-                          Want{"fifth-en-bas", 148.0f, 166.0f}, Want{"second", 148.0f, 166.0f}}) {
+                          Want{"fifth-en-bas", 135.0f, 150.0f}, Want{"second", 148.0f, 166.0f}}) {
       SCOPED_TRACE(x.pos);
       const WorldPose w = one(std::string("  arms ") + x.pos + "\n", st);
       for (Side s : {Side::left, Side::right}) {
@@ -308,15 +309,46 @@ TEST(Arms, BrasBasIsAnOvalALittleAwayFromTheThighs) {
                                to_thigh_surface(w, Side::right, a.knuckles));
       EXPECT_GT(d, 0.03f);
       EXPECT_LT(d, 0.15f);
-      // in front of the thighs, not beside them: the wrist over the front of the thigh (within
-      // 4.5 cm outside the hip joint; the thigh's outer side is 7 cm outside it)
-      const float hip_x = std::abs(P(w, skeleton::leg(s).upper).x);
-      EXPECT_LT(std::abs(a.wrist.x), hip_x + 0.045f);
+      // in front of the thighs, not beside them: the wrist within the thigh's outer side (7 cm
+      // outside the hip joint) and at least 10 cm in front of the hip joint
+      const glm::vec3 hip = P(w, skeleton::leg(s).upper);
+      EXPECT_LT(std::abs(a.wrist.x), std::abs(hip.x) + 0.07f);
+      EXPECT_GT(a.wrist.z - hip.z, 0.10f);
     }
-    // the fingertips close, as in every fifth: 3-10 cm apart
+    // the fingertips close but not touching, as in every fifth: 5-10 cm apart (the solver's
+    // rule opens hands closer than 5 cm)
     const float gap = glm::length(arm(w, Side::left).fingertip - arm(w, Side::right).fingertip);
-    EXPECT_GE(gap, 0.03f);
+    EXPECT_GE(gap, 0.05f);
     EXPECT_LT(gap, 0.10f);
+  }
+}
+
+// The angle (degrees) a chain turns at `mid` seen from the audience (the X-Y plane), and a
+// segment's angle from the vertical there.
+float frontal_turn_deg(const glm::vec3& a, const glm::vec3& mid, const glm::vec3& b) {
+  const glm::vec2 u(mid.x - a.x, mid.y - a.y), v(b.x - mid.x, b.y - mid.y);
+  return std::acos(std::clamp(glm::dot(u, v) / (glm::length(u) * glm::length(v)), -1.0f, 1.0f)) / kDeg;
+}
+float frontal_from_vertical_deg(const glm::vec3& a, const glm::vec3& b) {
+  return std::atan2(std::abs(b.x - a.x), std::abs(b.y - a.y)) / kDeg;
+}
+
+TEST(Arms, BrasBasReadsAsAnOvalFromTheFront) {
+  for (auto st : kStyles) {
+    SCOPED_TRACE(style_name(st));
+    const WorldPose w = one("  arms fifth-en-bas\n", st);
+    for (Side s : {Side::left, Side::right}) {
+      const Arm a = arm(w, s);
+      // teacher: the elbows a little out from the body (the upper arm leaves the side of the
+      // ribs: the elbow at least 3 cm outside the shoulder joint)
+      EXPECT_GT(std::abs(a.elbow.x) - std::abs(a.shoulder.x), 0.03f);
+      // the curve seen from the front: the arm turns at least 35° at the elbow, where a
+      // straight-looking arm turns 25° or less
+      EXPECT_GT(frontal_turn_deg(a.shoulder, a.elbow, a.wrist), 35.0f);
+      // and the hands carry it on towards each other: at least 40° from the vertical
+      EXPECT_GT(frontal_from_vertical_deg(a.wrist, a.fingertip), 40.0f);
+      EXPECT_LT(std::abs(a.fingertip.x), std::abs(a.wrist.x));
+    }
   }
 }
 
