@@ -92,6 +92,52 @@ async function agreement(page, ms = 1000) {
   }, ms);
 }
 
+/** Readings of (audio position − the frames' score time), seconds, on a page from the moment the
+ * frames wrap around the loop [start, end) (score time) to `ms` after it. A reading while the
+ * element is seeking or paused counts as a miss (Infinity: the music is not where the dancer
+ * is); the frames' time is taken modulo the loop (the last frame sampled before the wrap,
+ * advanced past its end, is in the loop's next pass). */
+async function acrossWrap(page, start, end, ms = 1000) {
+  return page.evaluate(async ({ start, end, ms }) => {
+    const room = window.__arabesque.room;
+    const frames = (now) => {
+      const st = room.state;
+      let t = st.scoreTime + ((now - st.sampledAt) / 1000) * st.room.tempo;
+      if (t >= end) t = start + ((t - start) % (end - start));
+      return t;
+    };
+    // wait for the wrap: the frames drawn jump from the loop's end back to its start (not a
+    // seek into the loop)
+    let last = room.state.scoreTime;
+    const deadline = performance.now() + 15000;
+    for (;;) {
+      await new Promise((r) => setTimeout(r, 5));
+      const st = room.state;
+      if (last > end - 0.25 && st.scoreTime < start + 0.25) break;
+      last = st.scoreTime;
+      if (performance.now() > deadline) return { d: [], why: 'no wrap' };
+    }
+    const d = [];
+    const why = [];
+    const stop = performance.now() + ms;
+    while (performance.now() < stop) {
+      await new Promise((r) => setTimeout(r, 10));
+      const now = performance.now();
+      const st = room.state;
+      if (!st.samplePlaying || st.sampleStarvedMs > 0) continue; // the network's error, not the sound's
+      const pos = room.sound.position();
+      const el = room.sound.el;
+      if (pos === null || el.paused || el.seeking) {
+        why.push(pos === null ? 'none' : el.paused ? 'paused' : 'seeking');
+        d.push(Infinity);
+        continue;
+      }
+      d.push(pos - frames(now));
+    }
+    return { d, why: why.slice(0, 5).join(','), stats: JSON.stringify(room.sound.stats) };
+  }, { start, end, ms });
+}
+
 const quantile = (xs, q) => {
   const a = xs.map(Math.abs).sort((x, y) => x - y);
   return a[Math.min(a.length - 1, Math.floor(a.length * q))];
@@ -134,9 +180,19 @@ test('the music follows the frames on a conductor and two viewers: play, seek, l
   // a loop of bars 2-3 (8 s): play across its wrap-around, 2 s after the seek
   await send({ type: 'loop', from_bar: 2, to_bar: 3 });
   await send({ type: 'seek', bar: 3, count: 3 });
-  await new Promise((r) => setTimeout(r, 2600)); // past the wrap at the end of bar 3
-  const wrapped = await conductor.page.evaluate(() => window.__arabesque.room.sound.stats.seeks);
-  assert.ok(wrapped >= 3, 'the music jumped at the seeks and the wrap');
+  // the readings from the wrap at the end of bar 3 (2 s after the seek) to a second after it
+  const bars = await conductor.page.evaluate(() => window.__arabesque.room.hello.timeline.bars);
+  const [start, end] = [bars[1].start, bars[2].start + bars[2].duration];
+  const wraps = await Promise.all(all.map((t) => acrossWrap(t.page, start, end)));
+  for (const [i, { d, why, stats }] of wraps.entries()) {
+    const line = `the second after the loop's wrap, tablet ${i}: median |e| ${ms(quantile(d, 0.5))}, p90 ${ms(quantile(d, 0.9))}, worst ${ms(quantile(d, 1))} (${d.length} readings; ${why}; ${stats})`;
+    report.push(line);
+    console.log(line);
+  }
+  for (const [i, { d }] of wraps.entries()) {
+    assert.ok(d.length > 20, `tablet ${i}: the music plays after the wrap (${d.length} readings)`);
+    assert.ok(quantile(d, 0.5) < 0.02 && quantile(d, 0.9) < 0.02, `tablet ${i}: not within 20 ms from the wrap on (median ${ms(quantile(d, 0.5))}, p90 ${ms(quantile(d, 0.9))})`);
+  }
   await settle(all, 'after the loop wrapped', 1200);
   await send({ type: 'loop', off: true });
   await send({ type: 'tempo', factor: 0.75 });
@@ -153,13 +209,14 @@ test('the music follows the frames on a conductor and two viewers: play, seek, l
     // (32 s) wraps about every 32 s, and the music jumps there
     const drift = [];
     const steady = []; // the readings more than 2 s after the music's last jump
+    const jumps = []; // ... and those within 2 s of it
     const minutes = [];
     for (let s = 0; s < DRIFT_SECONDS; s += 5) {
       await new Promise((r) => setTimeout(r, 4400));
       const got = await Promise.all(all.map((t) => agreement(t.page, 600)));
       for (const { d, since } of got) {
         drift.push(...d);
-        d.forEach((x, i) => { if (since[i] > 2000) steady.push(x); });
+        d.forEach((x, i) => (since[i] > 2000 ? steady : jumps).push(x));
         (minutes[Math.floor(s / 60)] ||= []).push(...d);
       }
     }
@@ -171,6 +228,7 @@ test('the music follows the frames on a conductor and two viewers: play, seek, l
     };
     console.log(`drift over ${DRIFT_SECONDS} s on 3 tablets: ${summary(drift)}`);
     console.log(`  of which more than 2 s after a jump of the music (loop wrap): ${summary(steady)}`);
+    if (jumps.length) console.log(`  of which within 2 s after a jump of the music: ${summary(jumps)}`);
     minutes.forEach((m, i) => console.log(`  minute ${i + 1}: ${summary(m)}`));
     const sorted = drift.map(Math.abs).sort((a, b) => a - b);
     assert.ok(sorted[Math.floor(sorted.length * 0.95)] < 0.01, 'drift under 10 ms (95th percentile)');
@@ -260,4 +318,52 @@ test('without music the metronome clicks on the counts, scheduled on the audio c
   }
   assert.deepEqual(t.errors, []);
   await t.context.close();
+});
+
+// The players are routed through Web Audio (js/music-voice.js, for the cross-fade at a loop's
+// wrap): the element's time-stretching must still keep the pitch at every tempo. A 440 Hz tone,
+// played at 0.25, 0.75 and 1.5 through a Voice, analysed after its gain: the spectrum's peak
+// stays at 440 Hz (without preservesPitch it would be at 110, 330 and 660 Hz).
+test('a player routed through Web Audio keeps the pitch at tempo 0.25-1.5', async () => {
+  const context = await studio.browser.newContext();
+  const page = await context.newPage();
+  await page.goto(`${base}/`);
+  const peaks = await page.evaluate(async () => {
+    const { Voice } = await import('/js/music-voice.js');
+    const { audioContext } = await import('/js/audio.js');
+    const rate = 44100, seconds = 20;
+    const wav = new DataView(new ArrayBuffer(44 + rate * seconds * 2));
+    const text = (o, s) => [...s].forEach((c, i) => wav.setUint8(o + i, c.charCodeAt(0)));
+    text(0, 'RIFF'); wav.setUint32(4, 36 + rate * seconds * 2, true); text(8, 'WAVEfmt ');
+    wav.setUint32(16, 16, true); wav.setUint16(20, 1, true); wav.setUint16(22, 1, true);
+    wav.setUint32(24, rate, true); wav.setUint32(28, rate * 2, true); wav.setUint16(32, 2, true);
+    wav.setUint16(34, 16, true); text(36, 'data'); wav.setUint32(40, rate * seconds * 2, true);
+    for (let i = 0; i < rate * seconds; i++) wav.setInt16(44 + 2 * i, Math.round(12000 * Math.sin((2 * Math.PI * 440 * i) / rate)), true);
+    const v = new Voice(URL.createObjectURL(new Blob([wav.buffer], { type: 'audio/wav' })));
+    await v.loaded('audio/wav');
+    const ctx = audioContext();
+    v.route(ctx);
+    const an = ctx.createAnalyser();
+    an.fftSize = 8192;
+    v.gain.connect(an);
+    const out = {};
+    for (const r of [0.25, 0.75, 1.5]) {
+      v.el.playbackRate = r;
+      v.el.currentTime = 1;
+      await v.el.play();
+      await new Promise((res) => setTimeout(res, 700));
+      const bins = new Float32Array(an.frequencyBinCount);
+      an.getFloatFrequencyData(bins);
+      let best = 0;
+      for (let i = 1; i < bins.length; i++) if (bins[i] > bins[best]) best = i;
+      out[r] = (best * ctx.sampleRate) / an.fftSize;
+      v.el.pause();
+    }
+    v.close();
+    return out;
+  });
+  for (const [r, hz] of Object.entries(peaks)) {
+    assert.ok(Math.abs(hz - 440) < 15, `at tempo ${r} the tone's peak is at ${hz.toFixed(1)} Hz, not 440 Hz`);
+  }
+  await context.close();
 });

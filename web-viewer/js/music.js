@@ -14,9 +14,19 @@
 // it: within kHardSeek the playback rate is nudged by at most kMaxNudge (kCatchUp for an error
 // past kIntegrateBelow; inaudible as pitch, since it is kept) by a proportional-integral rule on the smoothed error (it decays over about
 // kSettle seconds, and the integral takes up a steady rate difference between the audio
-// output's clock and the room's); past kHardSeek (a seek, a loop wrap-around) the element
+// output's clock and the room's); past kHardSeek (a seek, a tempo change) the element
 // jumps (once: a seek in progress is not restarted unless the room jumped again), aiming ahead
 // by the seek latency it has learnt from the error right after its previous seeks.
+//
+// Loop wrap-around: an element's seek is a transient (silent while it seeks, then tens of ms
+// off, up to ~110 ms on a loaded machine, until the rule has caught up), so the wrap does not
+// seek. A second player (js/music-voice.js), silent, is rolled kPreroll seconds before the wrap:
+// it seeks to where the loop's next pass would be then (before the loop's start, by the time
+// left to the wrap) and plays, followed by the same rule against that time, so by the wrap it
+// has settled and is where the loop's start will be. The two cross-fade (kFade, on the audio
+// clock) at the audio time the dancer wraps, and the spare becomes the player heard; the other
+// is paused once faded out. Where there is no room before the loop's start to roll in (the
+// recording begins there) or the spare is not settled, the wrap seeks as before.
 //
 // Metronome: every count (accented on 1, halves when `subdivide`) is scheduled on the
 // AudioContext clock (click() in audio.js) kLookahead seconds ahead, from the mapping of the
@@ -24,6 +34,7 @@
 // when to schedule the next ones. A seek, wrap-around, pause or tempo change cancels the clicks
 // not yet played and schedules again.
 import { audioContext, click } from './audio.js';
+import { Voice } from './music-voice.js';
 
 const kHardSeek = 0.12; // s: a larger error jumps
 const kMaxNudge = 0.05; // the playback rate is tempo × (1 ± this) at most
@@ -36,6 +47,10 @@ const kIntegrateBelow = 0.03; // s: larger errors (after a seek) are not integra
 const kRateEvery = 200; // ms between two rate changes
 const kLookahead = 0.25; // s of audio clock scheduled ahead
 const kJump = 0.03; // s: a change of the frames' time this far from the prediction is a jump
+const kPreroll = 2.0; // s (room time) before a loop's wrap: the spare player rolls in
+const kMinPreroll = 0.6; // s: a spare not started by then would not settle before the wrap
+const kSwapAhead = 0.3; // s before the wrap: the cross-fade is scheduled
+const kFade = 0.008; // s: the cross-fade's length (a cut would click)
 // Chromium's media pipeline plays a rate within about 0.1 % of 1 unstretched (its WSOLA
 // time-stretcher is bypassed) and any other rate through WSOLA, whose output runs a few ms
 // apart from the bypass's: every switch between the two moves the music by that much. So a
@@ -58,22 +73,20 @@ export class RoomSound {
     this.onBlocked = null; // called when `blocked` becomes true
     this.metronome = false; // clicks when the score has no recording
     this.subdivide = false;
-    this.el = null; // the <audio> element of the loaded recording
+    this.voice = null; // the player heard (music-voice.js), of the loaded recording
+    this.spare = null; // the player rolled ahead of a loop's wrap
+    this.swap = null; // {when, wrapAt}: the cross-fade scheduled for the next wrap (audio time)
+    this.retiring = null; // {until}: the spare is the former player, fading out until then
     this.etag = null;
     this.url = null; // its blob: URL
     this.cache = new Map(); // etag -> Blob, for the page's life (one download per recording)
     this.clicks = []; // [{s, when, osc}] scheduled, not yet all played
     this.scheduledUpTo = -Infinity; // score time up to which counts are scheduled
     this.predicted = null; // {at, t, tempo, playing}: the last target, to tell jumps
-    this.stats = { seeks: 0, nudges: 0, lastError: 0 };
+    this.stats = { seeks: 0, nudges: 0, swaps: 0, lastError: 0 };
     this.states = []; // the room's last two states (the older one until the newer is drawn)
-    this.smoothed = null; // the smoothed error, s
-    this.integral = 0; // its integral, s·s (kept across seeks: the clocks' rate difference)
-    this.lastFollow = 0;
+    this.integral = 0; // the heard player's error's integral, s·s (kept across seeks: the clocks' rate difference)
     this.seekLead = 0; // s of recording: a seek's latency, learnt (see #follow)
-    this.afterSeek = false;
-    this.seekedTo = 0;
-    this.rateAt = 0;
     this.frameBias = 0; // s: the frames' steady offset from the room clock (late ticks, say)
     room.signals.roomState.add((st) => {
       this.states.push(st);
@@ -89,8 +102,12 @@ export class RoomSound {
   close() {
     clearInterval(this.timer);
     this.#cancelClicks();
-    if (this.el) this.el.pause();
-    if (this.url) URL.revokeObjectURL(this.url);
+    this.#unload();
+  }
+
+  /** The <audio> element heard (of the loaded recording), or null. */
+  get el() {
+    return this.voice ? this.voice.el : null;
   }
 
   /** The page's AudioContext (audio.js), or null. */
@@ -106,7 +123,7 @@ export class RoomSound {
     this.aloud = on;
     if (on) audioContext(); // made (and resumed) in the user's gesture
     if (!on) {
-      if (this.el) this.el.pause();
+      this.#pauseAll();
       this.#cancelClicks();
     }
     this.update();
@@ -155,24 +172,35 @@ export class RoomSound {
     this.#unload();
     this.etag = m.etag;
     this.url = URL.createObjectURL(blob);
-    const el = new Audio();
-    el.preload = 'auto';
-    el.preservesPitch = true;
-    el.src = this.url;
-    await new Promise((resolve, reject) => {
-      el.addEventListener('canplaythrough', resolve, { once: true });
-      el.addEventListener('error', () => reject(new Error(`cannot play ${m.content_type}`)), { once: true });
-    });
-    this.el = el;
+    const voice = new Voice(this.url);
+    const spare = new Voice(this.url);
+    spare.set(false);
+    await Promise.all([voice.loaded(m.content_type), spare.loaded(m.content_type)]);
+    this.voice = voice;
+    this.spare = spare;
     this.room.debug.music = { etag: this.etag, loaded: true };
   }
 
   #unload() {
-    if (this.el) this.el.pause();
+    for (const v of [this.voice, this.spare]) if (v) v.close();
     if (this.url) URL.revokeObjectURL(this.url);
-    this.el = null;
+    this.voice = this.spare = this.swap = this.retiring = null;
     this.url = null;
     this.etag = null;
+  }
+
+  /** Both players paused, the heard one heard again, no cross-fade pending. */
+  #pauseAll() {
+    if (!this.voice) return;
+    this.#cancelSwap();
+    for (const v of [this.voice, this.spare]) if (!v.el.paused) v.el.pause();
+  }
+
+  #cancelSwap() {
+    if (!this.swap && !this.retiring) return;
+    this.swap = this.retiring = null;
+    this.voice.set(true);
+    this.spare.set(false);
   }
 
   /** The score time drawn at performance time `now` (ms): {t, tempo, playing}. */
@@ -208,14 +236,16 @@ export class RoomSound {
     if (!s.playing) return { t: s.time, tempo, playing: false };
     let t = s.time + (tempo * (ms - s.at_us / 1000)) / 1000;
     const tl = this.room.hello.timeline;
+    let loop = null;
     if (s.loop) {
       const a = tl.bars[s.loop.from_bar - 1], b = tl.bars[s.loop.to_bar - 1];
       const start = a.start, end = b.start + b.duration;
+      if (end > start) loop = { start, end };
       if (t >= end && end > start) t = start + ((t - start) % (end - start));
     } else if (t >= tl.duration) {
       return { t: tl.duration, tempo, playing: false };
     }
-    return { t, tempo, playing: true };
+    return { t, tempo, playing: true, loop };
   }
 
   /** The recording's position as score time now (for the tests and the readout). */
@@ -235,25 +265,92 @@ export class RoomSound {
       Math.abs(p.t + (g.playing ? ((now - p.at) / 1000) * g.tempo : 0) - g.t) > kJump;
     this.predicted = { at: now, ...g };
     if (jumped) this.#cancelClicks();
-    if (this.el) this.#follow(g, jumped);
+    if (!this.voice) return;
+    if (this.aloud) this.voice.route(audioContext());
+    // the loop's wrap the spare was rolled for: it is heard from the wrap on, no seek
+    const swapped = jumped && this.swap && this.#takeSwap(g);
+    if (jumped && !swapped) this.#cancelSwap();
+    const played = this.#follow(this.voice, g.t + this.music.offset, g, jumped && !swapped, true);
+    this.#roll(g, jumped && !swapped, played, now);
   }
 
-  #follow(g, jumped) {
-    const el = this.el;
+  /** At a wrap with a cross-fade scheduled: the spare, if it is where the loop's start is now,
+   * becomes the player heard (the fade is already scheduled on the audio clock). */
+  #takeSwap(g) {
+    const sp = this.spare;
     const rec = g.t + this.music.offset;
+    if (sp.el.paused || sp.el.seeking || Math.abs(sp.el.currentTime - rec) > kHardSeek) return false;
+    if (!this.voice.ctx) {
+      // no Web Audio: the players switch now
+      this.voice.set(false);
+      sp.set(true);
+    }
+    this.retiring = { until: this.swap.when + kFade + 0.1 };
+    this.swap = null;
+    [this.voice, this.spare] = [this.spare, this.voice];
+    this.stats.swaps++;
+    this.stats.swapError = sp.el.currentTime - rec; // the spare's error when it is taken
+    this.stats.seekAt = performance.now(); // the music jumped (the bench's "after a jump")
+    return true;
+  }
+
+  /** The spare player before a loop's wrap (see the top of the file). */
+  #roll(g, jumped, played, now) {
+    const sp = this.spare;
+    if (this.retiring) {
+      // the former player, fading out: paused once the fade has been heard
+      const ctx = this.voice.ctx;
+      const t = ctx ? ctx.currentTime : Infinity;
+      if (t < this.retiring.until) return;
+      this.retiring = null;
+      if (!sp.el.paused) sp.el.pause();
+      sp.set(false);
+    }
+    const ahead = g.loop ? (g.loop.end - g.t) / g.tempo : Infinity; // s of room time to the wrap
+    const len = g.loop ? g.loop.end - g.loop.start : 0;
+    const rec = g.t - len + this.music.offset; // the loop's next pass, on the recording
+    const roll = played && g.loop && ahead <= kPreroll && rec >= 0 && (!sp.el.paused || ahead >= kMinPreroll);
+    if (!roll) {
+      if (this.swap) this.#cancelSwap();
+      if (!sp.el.paused) sp.el.pause();
+      return;
+    }
+    sp.route(this.voice.ctx);
+    if (sp.heard && !this.swap) sp.set(false);
+    this.#follow(sp, rec, g, jumped, false);
+    if (this.swap || ahead > kSwapAhead || sp.el.paused || sp.el.seeking || sp.afterSeek) return;
+    // the cross-fade at the audio time the dancer wraps: room time `ahead` from now, mapped to
+    // the audio output's clock as the metronome's clicks are
+    const ctx = this.voice.ctx;
+    if (!ctx) {
+      this.swap = { when: 0 }; // switched when the wrap is seen (#takeSwap)
+      return;
+    }
+    const ts = ctx.getOutputTimestamp();
+    const when = ts.contextTime + (now + ahead * 1000 - ts.performanceTime) / 1000 - kFade / 2;
+    this.swap = { when };
+    this.voice.fade(false, when, kFade);
+    sp.fade(true, when, kFade);
+  }
+
+  /** The following rule for the player `v` towards recording time `rec` at the room's `g`
+   * (tempo, playing); `main`: the player heard (its error is integrated and reported). Returns
+   * whether it plays. */
+  #follow(v, rec, g, jumped, main) {
+    const el = v.el;
     const inside = rec >= 0 && rec < (el.duration || Infinity);
     if (!this.aloud || !g.playing || !inside) {
       if (!el.paused) el.pause();
-      if (inside && Math.abs(el.currentTime - rec) > 0.005 && !el.seeking) el.currentTime = rec;
-      return;
+      if (main && inside && Math.abs(el.currentTime - rec) > 0.005 && !el.seeking) el.currentTime = rec;
+      return false;
     }
     const err = el.currentTime - rec; // > 0: the music is ahead of the dancer
-    this.stats.lastError = err;
-    if (this.afterSeek && !el.seeking && !el.paused && el.currentTime > this.seekedTo + 0.02) {
+    if (main) this.stats.lastError = err;
+    if (v.afterSeek && !el.seeking && !el.paused && el.currentTime > v.seekedTo + 0.02) {
       // the first reading once a seek has landed and plays teaches the lead, however far off
       // it is (a lead learnt on a stalled seek would otherwise make every later seek overshoot
       // past kHardSeek and seek again, never reaching a reading to learn from)
-      this.afterSeek = false;
+      v.afterSeek = false;
       this.seekLead = Math.max(0, Math.min(0.4, this.seekLead - err));
       this.stats.seekLead = this.seekLead;
     }
@@ -262,36 +359,39 @@ export class RoomSound {
         // aim where the target will be when the seek is done: its lead is learnt from the error
         // the element shows just after a seek
         el.currentTime = rec + this.seekLead;
-        this.seekedTo = el.currentTime;
-        this.afterSeek = true;
-        this.stats.seeks++;
-        this.stats.seekAt = performance.now();
+        v.seekedTo = el.currentTime;
+        v.afterSeek = true;
+        if (main) {
+          this.stats.seeks++;
+          this.stats.seekAt = performance.now();
+        }
       }
       const start = -Math.max(-kMaxNudge, Math.min(kMaxNudge, this.integral / kIntegral));
       el.playbackRate = offBypass(g.tempo * (1 + start), start);
-      this.smoothed = null;
-      this.lastFollow = 0;
+      v.smoothed = null;
+      v.lastFollow = 0;
       if (el.paused && !this.blocked) this.#play(el);
-      return;
+      return true;
     }
     const now = performance.now();
-    const dt = this.lastFollow ? Math.min(0.25, (now - this.lastFollow) / 1000) : 0;
-    this.lastFollow = now;
-    this.smoothed = this.smoothed === null ? err : this.smoothed + (err - this.smoothed) * Math.min(1, dt / kSmooth);
-    const want = -(this.smoothed / kSettle + this.integral / kIntegral);
+    const dt = v.lastFollow ? Math.min(0.25, (now - v.lastFollow) / 1000) : 0;
+    v.lastFollow = now;
+    v.smoothed = v.smoothed === null ? err : v.smoothed + (err - v.smoothed) * Math.min(1, dt / kSmooth);
+    const want = -(v.smoothed / kSettle + this.integral / kIntegral);
     // catching up after a seek (an error past kIntegrateBelow) may push harder
-    const limit = Math.abs(this.smoothed) > kIntegrateBelow ? kCatchUp : kMaxNudge;
+    const limit = Math.abs(v.smoothed) > kIntegrateBelow ? kCatchUp : kMaxNudge;
     const nudge = Math.max(-limit, Math.min(limit, want));
     // the integral takes up steady small errors only: no wind-up while saturated or catching up
-    if (nudge === want && Math.abs(this.smoothed) < kIntegrateBelow) this.integral += this.smoothed * dt;
+    if (main && nudge === want && Math.abs(v.smoothed) < kIntegrateBelow) this.integral += v.smoothed * dt;
     // a rate change is not free (the time-stretcher restarts): in steps of kRateStep, at most
     // every kRateEvery
     const rate = offBypass(g.tempo * (1 + Math.round(nudge / kRateStep) * kRateStep), want);
-    if (Math.abs(rate - el.playbackRate) > 1e-9 && now - this.rateAt >= kRateEvery) {
+    if (Math.abs(rate - el.playbackRate) > 1e-9 && now - v.rateAt >= kRateEvery) {
       el.playbackRate = rate;
-      this.rateAt = now;
-      this.stats.nudges++;
+      v.rateAt = now;
+      if (main) this.stats.nudges++;
     }
+    return true;
   }
 
   #cancelClicks() {
