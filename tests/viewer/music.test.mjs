@@ -84,7 +84,16 @@ async function agreement(page, ms = 1000) {
         why.push('starved');
         continue;
       }
-      out.push(pos - (st.scoreTime + ((now - st.sampledAt) / 1000) * st.room.tempo));
+      // (modulo the loop: the last frame sampled before a wrap, advanced past the loop's end, is
+      // in the loop's next pass)
+      let frames = st.scoreTime + ((now - st.sampledAt) / 1000) * st.room.tempo;
+      const loop = st.room.loop;
+      if (loop) {
+        const bars = room.hello.timeline.bars;
+        const start = bars[loop.from_bar - 1].start, end = bars[loop.to_bar - 1].start + bars[loop.to_bar - 1].duration;
+        if (frames >= end && end > start) frames = start + ((frames - start) % (end - start));
+      }
+      out.push(pos - frames);
       since.push(now - (room.sound.stats.seekAt || 0)); // ms since the music last jumped
     }
     out.why = why;
