@@ -84,16 +84,17 @@ async function agreement(page, ms = 1000) {
         why.push('starved');
         continue;
       }
-      // (modulo the loop: the last frame sampled before a wrap, advanced past the loop's end, is
-      // in the loop's next pass)
-      let frames = st.scoreTime + ((now - st.sampledAt) / 1000) * st.room.tempo;
+      // (in a loop, the distance around it: within a few ms of a wrap the frames and the music
+      // may be on either side of it, and the last frame sampled before it, advanced, past its end)
+      const frames = st.scoreTime + ((now - st.sampledAt) / 1000) * st.room.tempo;
+      let e = pos - frames;
       const loop = st.room.loop;
       if (loop) {
         const bars = room.hello.timeline.bars;
-        const start = bars[loop.from_bar - 1].start, end = bars[loop.to_bar - 1].start + bars[loop.to_bar - 1].duration;
-        if (frames >= end && end > start) frames = start + ((frames - start) % (end - start));
+        const len = bars[loop.to_bar - 1].start + bars[loop.to_bar - 1].duration - bars[loop.from_bar - 1].start;
+        if (len > 0) e -= len * Math.round(e / len);
       }
-      out.push(pos - frames);
+      out.push(e);
       since.push(now - (room.sound.stats.seekAt || 0)); // ms since the music last jumped
     }
     out.why = why;
@@ -104,16 +105,16 @@ async function agreement(page, ms = 1000) {
 /** Readings of (audio position − the frames' score time), seconds, on a page from the moment the
  * frames wrap around the loop [start, end) (score time) to `ms` after it. A reading while the
  * element is seeking or paused counts as a miss (Infinity: the music is not where the dancer
- * is); the frames' time is taken modulo the loop (the last frame sampled before the wrap,
- * advanced past its end, is in the loop's next pass). */
+ * is); the difference is the distance around the loop (just after the wrap the music may not
+ * have wrapped yet, or the last frame sampled before it, advanced, be past the loop's end). */
 async function acrossWrap(page, start, end, ms = 1000) {
   return page.evaluate(async ({ start, end, ms }) => {
     const room = window.__arabesque.room;
+    const len = end - start;
+    const around = (e) => e - len * Math.round(e / len);
     const frames = (now) => {
       const st = room.state;
-      let t = st.scoreTime + ((now - st.sampledAt) / 1000) * st.room.tempo;
-      if (t >= end) t = start + ((t - start) % (end - start));
-      return t;
+      return st.scoreTime + ((now - st.sampledAt) / 1000) * st.room.tempo;
     };
     // wait for the wrap: the frames drawn jump from the loop's end back to its start (not a
     // seek into the loop)
@@ -141,7 +142,7 @@ async function acrossWrap(page, start, end, ms = 1000) {
         d.push(Infinity);
         continue;
       }
-      d.push(pos - frames(now));
+      d.push(around(pos - frames(now)));
     }
     return { d, why: why.slice(0, 5).join(','), stats: JSON.stringify(room.sound.stats) };
   }, { start, end, ms });

@@ -18,15 +18,16 @@
 // jumps (once: a seek in progress is not restarted unless the room jumped again), aiming ahead
 // by the seek latency it has learnt from the error right after its previous seeks.
 //
-// Loop wrap-around: an element's seek is a transient (silent while it seeks, then tens of ms
-// off, up to ~110 ms on a loaded machine, until the rule has caught up), so the wrap does not
-// seek. A second player (js/music-voice.js), silent, is rolled kPreroll seconds before the wrap:
-// it seeks to where the loop's next pass would be then (before the loop's start, by the time
-// left to the wrap) and plays, followed by the same rule against that time, so by the wrap it
-// has settled and is where the loop's start will be. The two cross-fade (kFade, on the audio
-// clock) at the audio time the dancer wraps, and the spare becomes the player heard; the other
-// is paused once faded out. Where there is no room before the loop's start to roll in (the
-// recording begins there) or the spare is not settled, the wrap seeks as before.
+// Loop wrap-around: an element's seek is a transient (silent while it seeks, then off by tens
+// of ms until the rule has caught up), so the wrap does not seek. A second player
+// (js/music-voice.js), silent, is rolled kPreroll seconds of room time before the wrap: it seeks
+// to where the loop's next pass would be then (before the loop's start, by the time left to the
+// wrap) and plays, followed by the same rule against that time, so by the wrap it has settled
+// where the loop's start will be. kSwapAhead before the wrap the two are set to cross-fade
+// (kFade, on the audio clock) at the audio time the dancer wraps; when the room's time wraps the
+// spare becomes the player heard and the other is paused once faded out. Where the recording
+// has less than kMinPreroll before the loop's start, or the spare has not landed by the wrap, the
+// wrap seeks.
 //
 // Metronome: every count (accented on 1, halves when `subdivide`) is scheduled on the
 // AudioContext clock (click() in audio.js) kLookahead seconds ahead, from the mapping of the
