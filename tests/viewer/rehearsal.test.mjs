@@ -1,5 +1,7 @@
 // The rehearsal page as a dancer and a teacher use it on a studio tablet (issue 14's "How to
 // know"), in Chromium with touch at the tablet sizes, against the real `arabesque serve`:
+//  - every control of the top bar, the stage and the transport inside the viewport and under a
+//    tap at its centre (the Sound switch tapped on and off), at every size;
 //  - nothing in the layout moves during 10 s of playback (every control's and the stage's box),
 //    and the camera stays still (it frames the whole piece);
 //  - the default view frames the whole piece: at every key pose of a solo and two duets the camera
@@ -197,7 +199,43 @@ function joints(page, names) {
 const overlap = (a, b) => Math.min(a.x + a.width, b.x + b.width) - Math.max(a.x, b.x) > 0.5 &&
   Math.min(a.y + a.height, b.y + b.height) - Math.max(a.y, b.y) > 0.5;
 
-// ---- 1. no layout move while playing ----------------------------------------------------------
+// ---- 1. no layout move while playing; every control within reach ------------------------------
+
+/** Every button, slider and menu of the top bar, the stage's tools and the transport that is
+ * shown lies inside the viewport and is the element a tap at its centre lands on (not cut off,
+ * not covered). */
+async function assertReachable(page, what) {
+  const bad = await page.evaluate(() => {
+    const out = [];
+    for (const el of document.querySelectorAll('.topbar button, .stage-tools button, .stage-tools select, .transport button, .transport input')) {
+      const r = el.getBoundingClientRect();
+      if (!r.width || !r.height || getComputedStyle(el).visibility === 'hidden') continue; // not shown
+      const inside = r.left >= 0 && r.top >= 0 && r.right <= innerWidth + 0.5 && r.bottom <= innerHeight + 0.5;
+      const hit = document.elementFromPoint(r.left + r.width / 2, r.top + r.height / 2);
+      if (!inside || !hit || !(hit === el || el.contains(hit))) {
+        out.push(`#${el.id || el.className} at [${[r.left, r.top, r.right, r.bottom].map(Math.round)}] in ${innerWidth}×${innerHeight}` +
+          `${hit && hit !== el && !el.contains(hit) ? `, under ${hit.id || hit.className}` : ''}`);
+      }
+    }
+    return out;
+  });
+  assert.deepEqual(bad, [], `${what}: controls cut off or covered`);
+}
+
+/** The Sound switch is inside the viewport and a tap on it switches this tablet's sound (and a
+ * second one back). */
+async function assertSoundSwitch(page, what) {
+  const box = await page.locator('#sound-toggle').boundingBox();
+  const vp = page.viewportSize();
+  assert.ok(box && box.x >= 0 && box.y >= 0 && box.x + box.width <= vp.width && box.y + box.height <= vp.height,
+    `${what}: the Sound switch ${JSON.stringify(box)} is inside the ${vp.width}×${vp.height} viewport`);
+  const pressed = () => page.getAttribute('#sound-toggle', 'aria-pressed');
+  const before = await pressed();
+  await page.tap('#sound-toggle', { timeout: 5000 });
+  assert.notEqual(await pressed(), before, `${what}: a tap on the Sound switch switches it`);
+  await page.tap('#sound-toggle', { timeout: 5000 });
+  assert.equal(await pressed(), before, `${what}: a second tap switches it back`);
+}
 
 const LAYOUT = ['#back', '.title-block', '#role-badge', '#conn-badge', '#share', '#stage', '#canvas-host canvas',
   '#view-menu', '#closeups', '#mirror', '#now', '#now-bar', '#now-count', '#now-time', '#stave-scroll', '#pose-words',
@@ -205,10 +243,13 @@ const LAYOUT = ['#back', '.title-block', '#role-badge', '#conn-badge', '#share',
   '.group.tempo', '#tempo-out', '#loop-toggle', '#loop-from', '#loop-to', '.transport'];
 
 for (const [width, height] of SIZES) {
-  test(`${width}×${height}: no element of the layout moves during 10 s of playback`, async () => {
+  test(`${width}×${height}: every control within reach (the Sound switch too); no element of the layout moves during 10 s of playback`, async () => {
     const id = await newRoom('ex-01-port-de-bras');
     const { page, errors } = await openPage(roomPath(id), { width, height });
     await waitReady(page);
+    await assertReachable(page, `${width}×${height}, conductor`);
+    await assertSoundSwitch(page, `${width}×${height}, conductor`);
+    await assertReachable(page, `${width}×${height}, conductor, Sound switched twice`);
     const boxes = () => page.evaluate((list) => {
       const c = document.querySelector('#canvas-host canvas');
       return {
@@ -617,6 +658,8 @@ test('the controls say what they do; a viewer is told plainly that the conductor
   assert.equal(await v.page.isVisible('#viewer-note'), true);
   assert.match(await v.page.textContent('#viewer-note'), /conductor’s tablet leads this room/);
   assert.equal(await v.page.textContent('#role-badge'), 'Following');
+  await assertReachable(v.page, '768×1024, viewer');
+  await assertSoundSwitch(v.page, '768×1024, viewer');
   const note = await v.page.locator('#viewer-note').boundingBox();
   assert.ok(note.height >= 44 && note.width >= 0.8 * 768, `the note is plain to see: ${JSON.stringify(note)}`);
   await c.page.screenshot({ path: join(artifacts, 'controls-conductor-768x1024.png') });
