@@ -21,6 +21,7 @@ export class Voice {
     this.lastFollow = 0;
     this.afterSeek = false;
     this.seekedTo = 0;
+    this.seekAt = 0; // performance.now() of its last seek
     this.rateAt = 0;
   }
 

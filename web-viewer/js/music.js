@@ -52,6 +52,7 @@ const kPreroll = 2.0; // s (room time) before a loop's wrap: the spare player ro
 const kMinPreroll = 0.6; // s: a spare not started by then would not settle before the wrap
 const kSwapAhead = 0.3; // s before the wrap: the cross-fade is scheduled
 const kFade = 0.008; // s: the cross-fade's length (a cut would click)
+const kSeekGrace = 500; // ms: a landed seek's clock may take this long to start
 // Chromium's media pipeline plays a rate within about 0.1 % of 1 unstretched (its WSOLA
 // time-stretcher is bypassed) and any other rate through WSOLA, whose output runs a few ms
 // apart from the bypass's: every switch between the two moves the music by that much. So a
@@ -84,7 +85,8 @@ export class RoomSound {
     this.clicks = []; // [{s, when, osc}] scheduled, not yet all played
     this.scheduledUpTo = -Infinity; // score time up to which counts are scheduled
     this.predicted = null; // {at, t, tempo, playing}: the last target, to tell jumps
-    this.stats = { seeks: 0, nudges: 0, swaps: 0, lastError: 0 };
+    // seeks of the player heard, nudges of its rate, wraps by the spare (swaps) and by a seek
+    this.stats = { seeks: 0, seekWhy: {}, nudges: 0, swaps: 0, wrapSeeks: 0, lastError: 0 };
     this.states = []; // the room's last two states (the older one until the newer is drawn)
     this.integral = 0; // the heard player's error's integral, s·s (kept across seeks: the clocks' rate difference)
     this.seekLead = 0; // s of recording: a seek's latency, learnt (see #follow)
@@ -194,12 +196,14 @@ export class RoomSound {
   #pauseAll() {
     if (!this.voice) return;
     this.#cancelSwap();
+    this.retiring = null;
+    this.spare.set(false);
     for (const v of [this.voice, this.spare]) if (!v.el.paused) v.el.pause();
   }
 
   #cancelSwap() {
-    if (!this.swap && !this.retiring) return;
-    this.swap = this.retiring = null;
+    if (!this.swap) return;
+    this.swap = null;
     this.voice.set(true);
     this.spare.set(false);
   }
@@ -268,11 +272,23 @@ export class RoomSound {
     if (jumped) this.#cancelClicks();
     if (!this.voice) return;
     if (this.aloud) this.voice.route(audioContext());
-    // the loop's wrap the spare was rolled for: it is heard from the wrap on, no seek
+    // the loop's wrap the spare was rolled for: it is heard from the wrap on, no seek; another
+    // jump (a seek, a tempo change, the room clock's estimate moving) keeps the cross-fade only
+    // while the spare is still where the loop's next pass is
     const swapped = jumped && this.swap && this.#takeSwap(g);
-    if (jumped && !swapped) this.#cancelSwap();
+    if (jumped && this.swap && !swapped && !this.#spareOnTime(g)) this.#cancelSwap();
+    const was = p && g.loop ? p.t + ((now - p.at) / 1000) * g.tempo : NaN; // where the time would be
+    const wrap = was >= g.loop?.end - 0.05 && was < g.loop?.end + 0.25 && g.t < g.loop.start + 0.25;
+    if (jumped && !swapped && wrap) this.stats.wrapSeeks++; // a wrap the spare missed
     const played = this.#follow(this.voice, g.t + this.music.offset, g, jumped && !swapped, true);
-    this.#roll(g, jumped && !swapped, played, now);
+    this.#roll(g, played, now);
+  }
+
+  /** The spare within kHardSeek of where the loop's next pass is at the room's `g`. */
+  #spareOnTime(g) {
+    if (!g.loop || !g.playing) return false;
+    const rec = g.t - (g.loop.end - g.loop.start) + this.music.offset;
+    return !this.spare.el.paused && Math.abs(this.spare.el.currentTime - rec) <= kHardSeek;
   }
 
   /** At a wrap with a cross-fade scheduled: the spare, if it is where the loop's start is now,
@@ -296,7 +312,7 @@ export class RoomSound {
   }
 
   /** The spare player before a loop's wrap (see the top of the file). */
-  #roll(g, jumped, played, now) {
+  #roll(g, played, now) {
     const sp = this.spare;
     if (this.retiring) {
       // the former player, fading out: paused once the fade has been heard
@@ -318,7 +334,8 @@ export class RoomSound {
     }
     sp.route(this.voice.ctx);
     if (sp.heard && !this.swap) sp.set(false);
-    this.#follow(sp, rec, g, jumped, false);
+    // by its error only (a jump of the room's time that leaves the spare close is caught up)
+    this.#follow(sp, rec, g, false, false);
     if (this.swap || ahead > kSwapAhead || sp.el.paused || sp.el.seeking || sp.afterSeek) return;
     // the cross-fade at the audio time the dancer wraps: room time `ahead` from now, mapped to
     // the audio output's clock as the metronome's clicks are
@@ -356,13 +373,20 @@ export class RoomSound {
       this.stats.seekLead = this.seekLead;
     }
     if (el.paused || jumped || Math.abs(err) > kHardSeek) {
-      if (!el.seeking || jumped) {
+      // a seek that has landed but whose clock has not started yet (the media pipeline restarts
+      // after a seek, slowly on a loaded machine) is given kSeekGrace before seeking again:
+      // seeking it at once restarts the pipeline again, and again
+      const starting = v.afterSeek && !el.paused && performance.now() - v.seekAt < kSeekGrace;
+      if ((!el.seeking && !starting) || jumped) {
         // aim where the target will be when the seek is done: its lead is learnt from the error
         // the element shows just after a seek
         el.currentTime = rec + this.seekLead;
         v.seekedTo = el.currentTime;
+        v.seekAt = performance.now();
         v.afterSeek = true;
         if (main) {
+          const why = el.paused ? 'paused' : jumped ? 'jumped' : 'error';
+          this.stats.seekWhy[why] = (this.stats.seekWhy[why] || 0) + 1;
           this.stats.seeks++;
           this.stats.seekAt = performance.now();
         }
