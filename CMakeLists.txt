@@ -14,6 +14,10 @@ option(ARABESQUE_TSAN "Build everything with ThreadSanitizer" OFF)
 option(ARABESQUE_FUZZ "Build the libFuzzer targets (needs clang)" OFF)
 option(ARABESQUE_BENCH "Build the Google Benchmark programs" ON)
 option(ARABESQUE_SERVER "Build the server and the arabesque program" ON)
+# The programs that measure or generate rather than test: proto_make_vectors, the load generator
+# and the fan-out floor with their tests (label "load"), scaleout_propagation. The sanitizer
+# builds leave them out (they run no test of label "load").
+option(ARABESQUE_TOOLS "Build the load, floor, propagation and vector-generating programs" ON)
 # Each target's sources compiled in batches of 8 (one translation unit per batch): the heavy
 # headers (Beast, Asio, nlohmann_json, tinygltf) are parsed and instantiated once per batch. The
 # Makefile's builds use it; a source edited recompiles its batch.

@@ -37,9 +37,13 @@ $(BUILD)/build.ninja: CMakeLists.txt
 build: setup $(BUILD)/build.ninja
 	cmake --build $(BUILD) -j $(JOBS)
 
+# The AddressSanitizer build uses clang++: at -O0 with the sanitizers it compiles the Beast-heavy
+# sources in about 0.6x GCC's CPU time (README, "make test's time"), and the project then builds
+# with both compilers' warnings. It leaves out the programs that test nothing (ARABESQUE_TOOLS).
 $(ASAN_BUILD)/build.ninja: CMakeLists.txt
-	cmake -S . -B $(ASAN_BUILD) $(CMAKE_COMMON) -DCMAKE_BUILD_TYPE=Debug -DARABESQUE_SANITIZE=ON \
-	  -DARABESQUE_BENCH=OFF -DCMAKE_CXX_FLAGS_DEBUG="-O0 $(DEBUG_INFO)"
+	cmake -S . -B $(ASAN_BUILD) $(CMAKE_COMMON) -DCMAKE_CXX_COMPILER=clang++ -DCMAKE_BUILD_TYPE=Debug \
+	  -DARABESQUE_SANITIZE=ON -DARABESQUE_BENCH=OFF -DARABESQUE_TOOLS=OFF \
+	  -DCMAKE_CXX_FLAGS_DEBUG="-O0 $(DEBUG_INFO)"
 
 # Everything under AddressSanitizer and UBSan, the service and its black-box tests included
 # (the tests start this build's own `arabesque serve`).

@@ -5,8 +5,10 @@ target_include_directories(proto PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(proto PUBLIC nlohmann_json::nlohmann_json)
 
 # Regenerates proto/vectors/ (run it from the repository root: proto_make_vectors proto/vectors).
-add_executable(proto_make_vectors tools/make_vectors.cpp)
-target_link_libraries(proto_make_vectors PRIVATE proto)
+if(ARABESQUE_TOOLS)
+  add_executable(proto_make_vectors tools/make_vectors.cpp)
+  target_link_libraries(proto_make_vectors PRIVATE proto)
+endif()
 
 # The rotation bytes must not depend on whether the target fuses multiply-adds; the packer
 # reads no errno (its square root is of a positive sum).
