@@ -18,6 +18,7 @@
 #include "server/http/session.hpp"
 #include "server/http/sha256.hpp"
 #include "tests/server/support/harness.hpp"
+#include "tests/server/support/sanitizer.hpp"
 
 namespace {
 
@@ -132,7 +133,7 @@ TEST(Hardening, IdleConnectionsDoNotStarveHealthChecksOrJoins) {
 }
 
 TEST(Hardening, OutOfFileDescriptorsBacksOffAndSaysSo) {
-#if defined(__SANITIZE_ADDRESS__)
+#if ARABESQUE_TEST_ASAN
   // UBSan's vptr check probes memory through a pipe; with no descriptor left it reports every
   // virtual call as an invalid object. The plain and ThreadSanitizer builds run this test.
   GTEST_SKIP() << "the sanitizer runtime itself needs free file descriptors";

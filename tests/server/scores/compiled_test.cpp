@@ -9,6 +9,8 @@
 #include <string>
 #include <tuple>
 
+#include "tests/server/support/sanitizer.hpp"
+
 namespace {
 
 // `varied`: every frame a pose of its own (the head's turn changes), so nothing is shared
@@ -31,7 +33,7 @@ std::string many_frames(int bars, int dancers, bool varied) {
 std::size_t heap_in_use() { return mallinfo2().uordblks; }
 
 TEST(Compiled, TheSizeEstimateIsWithinAFactorOfTwoOfTheHeapItKeeps) {
-#if defined(__SANITIZE_ADDRESS__)
+#if ARABESQUE_TEST_ASAN
   GTEST_SKIP() << "AddressSanitizer's allocator does not report mallinfo2";
 #endif
   for (const auto& [bars, dancers, varied] :
