@@ -51,7 +51,7 @@ configure_file(${CMAKE_CURRENT_BINARY_DIR}/proto_js.cpp.in
 # server_service: the rehearsal service (Beast HTTP + WebSocket, SQLite or PostgreSQL, rooms).
 add_library(server_service STATIC
   config.cpp io_pool.cpp metrics.cpp process_metrics.cpp service.cpp server.cpp
-  storage/sqlite_store.cpp storage/music_sqlite.cpp storage/pg_common.cpp storage/pg_store.cpp
+  storage/sqlite_store.cpp storage/music_sqlite.cpp storage/avatar_sqlite.cpp storage/pg_common.cpp storage/pg_store.cpp
   storage/pg_rooms.cpp scale_out.cpp migrate.cpp rooms/state_codec.cpp
   scores/compiled.cpp scores/alignment.cpp scores/notation.cpp scores/volume.cpp rooms/room.cpp rooms/registry.cpp
   http/api.cpp http/music_api.cpp http/audio_type.cpp http/listener.cpp http/session.cpp http/sha256.cpp ws/session.cpp

@@ -16,9 +16,10 @@ constexpr const char* kMigrateUsage =
     "usage: arabesque migrate --data DIR --store postgresql://...\n"
     "\n"
     "Copies every score of DIR/arabesque.db (the SQLite store of `serve --data DIR`), with all of\n"
-    "its revisions, into the PostgreSQL database of `serve --store URI` (creating its schema).\n"
-    "A score whose id is in PostgreSQL already is skipped. Run it with the services stopped or\n"
-    "before they switch to --store; it may be run again.\n";
+    "its revisions and its recording, and every avatar, into the PostgreSQL database of `serve\n"
+    "--store URI` (creating its schema). A score or avatar whose id is in PostgreSQL already is\n"
+    "skipped. Run it with the services stopped or before they switch to --store; it may be run\n"
+    "again.\n";
 }  // namespace
 
 int migrate(int argc, char** argv, int first) {
@@ -63,8 +64,19 @@ int migrate(int argc, char** argv, int first) {
         if (bytes && to->put_music(latest.id, m->content_type, *bytes, m->sha256)) ++recordings;
       }
     }
+    // the avatars (POST /api/avatars) the target does not have; their upload time becomes the
+    // copy's
+    int avatars = 0;
+    for (const auto& a : from->list_avatars()) {
+      if (to->avatar_meta(a.id)) continue;
+      if (const auto glb = from->read_avatar(a.id)) {
+        to->create_avatar(a, *glb);
+        ++avatars;
+      }
+    }
     std::cerr << "arabesque migrate: " << copied << " score(s) copied, " << skipped
-              << " already there, " << recordings << " recording(s) copied, from "
+              << " already there, " << recordings << " recording(s) copied, " << avatars
+              << " avatar(s) copied, from "
               << from->where() << " to " << to->where() << "\n";
     return 0;
   } catch (const storage::StoreError& e) {

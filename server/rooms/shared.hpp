@@ -30,6 +30,7 @@ struct RoomRow {
   double tick_rate = 60.0;
   std::int64_t created_us = 0;
   proto::RoomState state;
+  std::string avatar;  // the stored avatar its dancers are solved on; empty: the service's
 };
 
 inline constexpr int kHeartbeatMs = 1000;                // presence rows are refreshed this often

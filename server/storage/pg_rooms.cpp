@@ -17,7 +17,8 @@ using namespace pg;
 
 namespace {
 
-constexpr const char* kColumns = "id, score_id, revision, title, tick_rate, created_us, state";
+constexpr const char* kColumns =
+    "id, score_id, revision, title, tick_rate, created_us, state, avatar";
 
 rooms::RoomRow row_at(const Result& r, int i) {
   rooms::RoomRow row;
@@ -27,6 +28,7 @@ rooms::RoomRow row_at(const Result& r, int i) {
   row.score.title = text(r, i, 3);
   row.tick_rate = std::stod(text(r, i, 4));
   row.created_us = integer(r, i, 5);
+  row.avatar = text(r, i, 7);
   try {
     row.state = rooms::state_from_json(text(r, i, 6));
   } catch (const std::runtime_error& e) {
@@ -71,10 +73,11 @@ void PgRooms::create(const rooms::RoomRow& row) {
     const std::string state = rooms::state_to_json(row.state);
     run(c,
         "INSERT INTO rooms(id, score_id, revision, title, tick_rate, created_us, seq, state, "
-        "active_us) "
+        "active_us, avatar) "
         "VALUES($1, $2, $3::integer, $4, $5::double precision, $6::bigint, $7::bigint, $8, "
-        "$6::bigint)",
-        {&row.id, &row.score.id, &rev, &row.score.title, &tick, &created, &seq, &state});
+        "$6::bigint, $9)",
+        {&row.id, &row.score.id, &rev, &row.score.title, &tick, &created, &seq, &state,
+         &row.avatar});
     return 0;
   });
 }

@@ -76,6 +76,20 @@ CREATE TABLE music (
 );
 ALTER TABLE music ALTER COLUMN bytes SET STORAGE EXTERNAL;
 )sql",
+    // avatars (humanoid rigs as GLB), and the avatar a room's dancers are solved on ('': the
+    // service's)
+    R"sql(
+CREATE TABLE avatars (
+  id TEXT PRIMARY KEY,
+  name TEXT NOT NULL,
+  summary TEXT NOT NULL,
+  size BIGINT NOT NULL,
+  sha256 TEXT NOT NULL,
+  created_us BIGINT NOT NULL,
+  bytes BYTEA NOT NULL
+);
+ALTER TABLE rooms ADD COLUMN avatar TEXT NOT NULL DEFAULT '';
+)sql",
 };
 static_assert(std::size(kMigrations) == kPgSchemaVersion);
 
@@ -290,6 +304,77 @@ std::optional<std::string> PgStore::read_music(const std::string& id, std::uint6
 bool PgStore::remove_music(const std::string& id) {
   return db_.guarded([&](PGconn* c) {
     const Result d = run(c, "DELETE FROM music WHERE score_id = $1", {&id});
+    return std::strcmp(PQcmdTuples(d.get()), "0") != 0;
+  });
+}
+
+namespace {
+
+constexpr const char* kAvatarColumns = "id, name, summary, size, sha256, created_us";
+
+AvatarMeta avatar_at(const Result& r, int i) {
+  return AvatarMeta{text(r, i, 0), text(r, i, 1), text(r, i, 2),
+                    static_cast<std::uint64_t>(integer(r, i, 3)), text(r, i, 4), integer(r, i, 5)};
+}
+
+}  // namespace
+
+AvatarMeta PgStore::create_avatar(const AvatarMeta& meta, std::string_view glb) {
+  return db_.guarded([&](PGconn* c) {
+    AvatarMeta out = meta;
+    out.size = glb.size();
+    out.created_us = now_us();
+    const std::string size = std::to_string(out.size), at = std::to_string(out.created_us);
+    // the GLB as one binary parameter (no text escaping)
+    const char* values[] = {out.id.c_str(),     out.name.c_str(), out.summary.c_str(), size.c_str(),
+                            out.sha256.c_str(), at.c_str(),       glb.data()};
+    const int lengths[] = {0, 0, 0, 0, 0, 0, static_cast<int>(glb.size())};
+    const int formats[] = {0, 0, 0, 0, 0, 0, 1};
+    const char* sql =
+        "INSERT INTO avatars(id, name, summary, size, sha256, created_us, bytes) "
+        "VALUES($1, $2, $3, $4::bigint, $5, $6::bigint, $7::bytea)";
+    Result r(PQexecParams(c, sql, 7, nullptr, values, lengths, formats, 0), &PQclear);
+    if (!r || PQresultStatus(r.get()) != PGRES_COMMAND_OK)
+      fail(c, r.get(), "storing an avatar", true);
+    return out;
+  });
+}
+
+std::vector<AvatarMeta> PgStore::list_avatars() {
+  return db_.guarded([&](PGconn* c) {
+    const std::string sql =
+        std::string("SELECT ") + kAvatarColumns + " FROM avatars ORDER BY created_us, id";
+    const Result r = run(c, sql.c_str());
+    std::vector<AvatarMeta> out;
+    for (int i = 0, n = PQntuples(r.get()); i < n; ++i) out.push_back(avatar_at(r, i));
+    return out;
+  });
+}
+
+std::optional<AvatarMeta> PgStore::avatar_meta(const std::string& id) {
+  return db_.guarded([&](PGconn* c) -> std::optional<AvatarMeta> {
+    const std::string sql = std::string("SELECT ") + kAvatarColumns + " FROM avatars WHERE id = $1";
+    const Result r = run(c, sql.c_str(), {&id});
+    if (PQntuples(r.get()) == 0) return std::nullopt;
+    return avatar_at(r, 0);
+  });
+}
+
+std::optional<std::string> PgStore::read_avatar(const std::string& id) {
+  return db_.guarded([&](PGconn* c) -> std::optional<std::string> {
+    const char* values[] = {id.c_str()};
+    Result r(PQexecParams(c, "SELECT bytes FROM avatars WHERE id = $1", 1, nullptr, values,
+                          nullptr, nullptr, 1),
+             &PQclear);
+    if (!r || PQresultStatus(r.get()) != PGRES_TUPLES_OK) fail(c, r.get(), "reading an avatar", false);
+    if (PQntuples(r.get()) == 0) return std::nullopt;
+    return std::string(PQgetvalue(r.get(), 0, 0), static_cast<std::size_t>(PQgetlength(r.get(), 0, 0)));
+  });
+}
+
+bool PgStore::remove_avatar(const std::string& id) {
+  return db_.guarded([&](PGconn* c) {
+    const Result d = run(c, "DELETE FROM avatars WHERE id = $1", {&id});
     return std::strcmp(PQcmdTuples(d.get()), "0") != 0;
   });
 }

@@ -31,7 +31,8 @@
 
 namespace server::storage {
 
-inline constexpr int kPgSchemaVersion = 4;  // 1: scores, revisions; 2: rooms; 3: presence; 4: music
+// 1: scores, revisions; 2: rooms; 3: presence; 4: music; 5: avatars, a room's avatar
+inline constexpr int kPgSchemaVersion = 5;
 inline constexpr int kPgPingMs = 500;
 
 class PgStore final : public Store {
@@ -57,6 +58,11 @@ class PgStore final : public Store {
   std::optional<std::string> read_music(const std::string& id, std::uint64_t offset,
                                         std::uint64_t length) override;
   bool remove_music(const std::string& id) override;
+  AvatarMeta create_avatar(const AvatarMeta& meta, std::string_view glb) override;
+  std::vector<AvatarMeta> list_avatars() override;
+  std::optional<AvatarMeta> avatar_meta(const std::string& id) override;
+  std::optional<std::string> read_avatar(const std::string& id) override;
+  bool remove_avatar(const std::string& id) override;
 
   // Imports one score with all of its revisions (1..n, in order, their created_us kept) in one
   // transaction (`arabesque migrate`); false, changing nothing, when the id exists already.

@@ -36,6 +36,15 @@ CREATE TABLE IF NOT EXISTS music (
   created_us INTEGER NOT NULL,
   bytes BLOB NOT NULL
 );
+CREATE TABLE IF NOT EXISTS avatars (
+  id TEXT PRIMARY KEY,
+  name TEXT NOT NULL,
+  summary TEXT NOT NULL,
+  size INTEGER NOT NULL,
+  sha256 TEXT NOT NULL,
+  created_us INTEGER NOT NULL,
+  bytes BLOB NOT NULL
+);
 )sql";
 
 std::uint32_t be32(const unsigned char* p) {

@@ -53,6 +53,11 @@ class SqliteStore final : public Store {
   std::optional<std::string> read_music(const std::string& id, std::uint64_t offset,
                                         std::uint64_t length) override;
   bool remove_music(const std::string& id) override;
+  AvatarMeta create_avatar(const AvatarMeta& meta, std::string_view glb) override;
+  std::vector<AvatarMeta> list_avatars() override;
+  std::optional<AvatarMeta> avatar_meta(const std::string& id) override;
+  std::optional<std::string> read_avatar(const std::string& id) override;
+  bool remove_avatar(const std::string& id) override;
   // The database file's path.
   const std::string& path() const { return path_; }
 
@@ -61,7 +66,7 @@ class SqliteStore final : public Store {
   template <class F>
   auto guarded(F&& f);  // runs f under the mutex; records a corruption
   void after_write();   // the WAL checkpoint of a store with a quota
-  // guarded() for the store's other translation units (music_sqlite.cpp)
+  // guarded() for the store's other translation units (music_sqlite.cpp, avatar_sqlite.cpp)
   void locked(const std::function<void()>& f);
   sqlite3* db_;
   const std::string path_;

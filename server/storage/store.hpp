@@ -53,6 +53,16 @@ struct MusicMeta {
   std::int64_t created_us = 0;  // CLOCK_REALTIME of the commit, microseconds since the epoch
 };
 
+// A stored avatar (see the avatars block of Store): the metadata; the GLB is read apart.
+struct AvatarMeta {
+  std::string id;
+  std::string name;             // given at the upload (or the id)
+  std::string summary;          // JSON object written by the service (bone mapping, height, ...)
+  std::uint64_t size = 0;       // bytes of the GLB
+  std::string sha256;           // lower-case hex of the GLB's SHA-256 (the HTTP ETag's value)
+  std::int64_t created_us = 0;  // CLOCK_REALTIME of the commit, microseconds since the epoch
+};
+
 class Store {
  public:
   virtual ~Store() = default;
@@ -89,6 +99,21 @@ class Store {
   // Removes the recording; false when there was none.
   virtual bool remove_music(const std::string& id) = 0;
   // ---- end of music ----
+
+  // ---- avatars: humanoid rigs as GLB, by id (SQLite: avatar_sqlite.cpp; PostgreSQL:
+  // pg_store.cpp). Stored with the scores' guarantees (one transaction, returned after the
+  // commit), counted against the quota. Throws StoreError (also when `meta.id` exists).
+  // Stores a new avatar; meta.created_us is ignored and the stored one returned.
+  virtual AvatarMeta create_avatar(const AvatarMeta& meta, std::string_view glb) = 0;
+  // Every avatar's metadata, oldest first.
+  virtual std::vector<AvatarMeta> list_avatars() = 0;
+  // The avatar's metadata; nullopt when there is no such avatar.
+  virtual std::optional<AvatarMeta> avatar_meta(const std::string& id) = 0;
+  // The avatar's GLB; nullopt when there is no such avatar.
+  virtual std::optional<std::string> read_avatar(const std::string& id) = 0;
+  // Removes the avatar; false when there was none.
+  virtual bool remove_avatar(const std::string& id) = 0;
+  // ---- end of avatars ----
 
   // True when the database answers a trivial query and no corruption was seen.
   virtual bool healthy() = 0;
