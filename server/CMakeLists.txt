@@ -54,7 +54,7 @@ add_library(server_service STATIC
   storage/sqlite_store.cpp storage/music_sqlite.cpp storage/avatar_sqlite.cpp storage/pg_common.cpp storage/pg_store.cpp
   storage/pg_rooms.cpp scale_out.cpp migrate.cpp rooms/state_codec.cpp
   scores/compiled.cpp scores/alignment.cpp scores/notation.cpp scores/volume.cpp rooms/room.cpp rooms/registry.cpp
-  http/api.cpp http/music_api.cpp http/audio_type.cpp http/listener.cpp http/session.cpp http/sha256.cpp ws/session.cpp
+  http/api.cpp http/music_api.cpp http/avatar_api.cpp http/audio_type.cpp http/listener.cpp http/session.cpp http/sha256.cpp ws/session.cpp
   ws/frame_stream.cpp ws/wire_frame.cpp ws/send_batch.cpp
   ${CMAKE_CURRENT_BINARY_DIR}/openapi_json.cpp ${CMAKE_CURRENT_BINARY_DIR}/proto_js.cpp)
 target_include_directories(server_service PUBLIC ${PROJECT_SOURCE_DIR})

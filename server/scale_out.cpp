@@ -86,7 +86,8 @@ std::shared_ptr<rooms::Room> ScaleOut::local(const std::string& id) {
   if (!row) return nullptr;
   const auto rev = s_.store->get(row->score.id, row->score.revision);
   if (!rev) return nullptr;
-  auto compiled = s_.compiled(*rev);
+  // solved on the row's avatar (a stored one, or the service's)
+  auto compiled = s_.compiled_on(*rev, row->avatar).compiled;
   if (!compiled) return nullptr;
   const std::size_t elsewhere = rows_->sockets_elsewhere(id);
   const std::size_t shard = s_.io.next_room_index();
@@ -100,6 +101,7 @@ std::shared_ptr<rooms::Room> ScaleOut::local(const std::string& id) {
       });
   room->set_elsewhere(elsewhere);
   room->set_capacity(s_.config.room_capacity);
+  room->set_avatar(row->avatar);
   return s_.rooms.add_or_get(room);
 }
 

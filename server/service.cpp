@@ -12,10 +12,11 @@
 
 namespace server {
 
-std::shared_ptr<const scores::Compiled> CompiledCache::find(const std::string& id, int revision) {
+std::shared_ptr<const scores::Compiled> CompiledCache::find(const std::string& id, int revision,
+                                                            const std::string& avatar) {
   std::lock_guard lock(mu_);
   for (auto it = entries_.begin(); it != entries_.end(); ++it)
-    if (it->id == id && it->revision == revision) {
+    if (it->id == id && it->revision == revision && it->avatar == avatar) {
       entries_.splice(entries_.begin(), entries_, it);
       return entries_.front().compiled;
     }
@@ -23,15 +24,15 @@ std::shared_ptr<const scores::Compiled> CompiledCache::find(const std::string& i
 }
 
 void CompiledCache::put(const std::string& id, int revision,
-                        std::shared_ptr<const scores::Compiled> c) {
+                        std::shared_ptr<const scores::Compiled> c, const std::string& avatar) {
   std::lock_guard lock(mu_);
   entries_.remove_if([&](const Entry& e) {
-    const bool same = e.id == id && e.revision == revision;
+    const bool same = e.id == id && e.revision == revision && e.avatar == avatar;
     if (same) bytes_ -= e.compiled->bytes;
     return same;
   });
   bytes_ += c->bytes;
-  entries_.push_front({id, revision, std::move(c)});
+  entries_.push_front({id, revision, avatar, std::move(c)});
   while (entries_.size() > kCapacity || (entries_.size() > 1 && bytes_ > kCapacityBytes)) {
     bytes_ -= entries_.back().compiled->bytes;
     entries_.pop_back();
@@ -43,6 +44,14 @@ void CompiledCache::forget(const std::string& id) {
   entries_.remove_if([&](const Entry& e) {
     if (e.id == id) bytes_ -= e.compiled->bytes;
     return e.id == id;
+  });
+}
+
+void CompiledCache::forget_avatar(const std::string& avatar) {
+  std::lock_guard lock(mu_);
+  entries_.remove_if([&](const Entry& e) {
+    if (e.avatar == avatar) bytes_ -= e.compiled->bytes;
+    return e.avatar == avatar;
   });
 }
 
@@ -61,6 +70,37 @@ std::shared_ptr<const scores::Compiled> Service::compiled(const storage::Revisio
   if (!result.compiled) return nullptr;
   cache.put(r.id, r.revision, result.compiled);
   return result.compiled;
+}
+
+std::shared_ptr<const engine::avatar::Rig> Service::stored_avatar(const std::string& id) {
+  const auto glb = store->read_avatar(id);
+  if (!glb) return nullptr;
+  auto r = engine::avatar::load_rig_memory(
+      std::span(reinterpret_cast<const std::uint8_t*>(glb->data()), glb->size()), id + ".glb");
+  if (!r.rig) return nullptr;
+  return std::make_shared<const engine::avatar::Rig>(std::move(*r.rig));
+}
+
+scores::CompileResult Service::compiled_on(const storage::Revision& r, const std::string& avatar_id) {
+  scores::CompileResult out;
+  if (avatar_id.empty()) {
+    out.compiled = compiled(r);
+    if (!out.compiled) {
+      out.errors.emplace_back();
+      out.errors.back().message = "the stored score no longer compiles";
+    }
+    return out;
+  }
+  if ((out.compiled = cache.find(r.id, r.revision, avatar_id))) return out;
+  const auto rig = stored_avatar(avatar_id);
+  if (!rig) {
+    out.errors.emplace_back();
+    out.errors.back().message = "no avatar " + avatar_id;
+    return out;
+  }
+  out = scores::compile(r.text, r.id + ".bmn", &rig->skeleton);
+  if (out.compiled) cache.put(r.id, r.revision, out.compiled, avatar_id);
+  return out;
 }
 
 std::string new_id(const char* prefix) {

@@ -23,21 +23,26 @@ namespace server {
 
 class ScaleOut;
 
-// The most recently used compiled revisions, by (score id, revision): at most kCapacity of them
-// and kCapacityBytes together (Compiled::bytes); the newest is kept whatever its size.
+// The most recently used compiled revisions, by (score id, revision, avatar id: the body it was
+// solved on, empty for the service's): at most kCapacity of them and kCapacityBytes together
+// (Compiled::bytes); the newest is kept whatever its size.
 class CompiledCache {
  public:
   static constexpr std::size_t kCapacity = 16;
   static constexpr std::size_t kCapacityBytes = 256u << 20;
   std::size_t bytes();
-  std::shared_ptr<const scores::Compiled> find(const std::string& id, int revision);
-  void put(const std::string& id, int revision, std::shared_ptr<const scores::Compiled> c);
-  void forget(const std::string& id);
+  std::shared_ptr<const scores::Compiled> find(const std::string& id, int revision,
+                                               const std::string& avatar = {});
+  void put(const std::string& id, int revision, std::shared_ptr<const scores::Compiled> c,
+           const std::string& avatar = {});
+  void forget(const std::string& id);         // every entry of score `id`
+  void forget_avatar(const std::string& avatar);  // every entry solved on that avatar
 
  private:
   struct Entry {
     std::string id;
     int revision;
+    std::string avatar;
     std::shared_ptr<const scores::Compiled> compiled;
   };
   std::mutex mu_;
@@ -69,9 +74,17 @@ struct Service {
   // A revision's compiled form (from the cache, or compiled now from the stored text).
   // nullptr when the stored text no longer compiles (an engine change); throws StoreError.
   std::shared_ptr<const scores::Compiled> compiled(const storage::Revision& r);
+  // The revision solved on the stored avatar `avatar_id` (POST /api/avatars; empty: as
+  // compiled()), from the cache or compiled now on the avatar's proportions: errors when the
+  // score cannot be danced on that body (the rules' messages) or the avatar does not exist (one
+  // message naming it). Throws StoreError.
+  scores::CompileResult compiled_on(const storage::Revision& r, const std::string& avatar_id);
+  // A stored avatar loaded as a rig; null when there is no such avatar or it no longer loads.
+  // Throws StoreError.
+  std::shared_ptr<const engine::avatar::Rig> stored_avatar(const std::string& id);
 };
 
-// Random ids: "s-" / "r-" + 12 lowercase hex digits.
+// Random ids: "s-" / "r-" / "a-" + 12 lowercase hex digits.
 std::string new_id(const char* prefix);
 
 // Loads the bundled example scores (`config.bundled_dir`/*.bmn) into the store as scores

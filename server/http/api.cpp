@@ -96,8 +96,10 @@ json score_json(const storage::Revision& r, bool with_text) {
 // A room row's info; `clients` counts this instance's sockets of it (shared mode).
 rooms::RoomInfo row_info(Service& s, const rooms::RoomRow& row) {
   const auto local = s.rooms.get(row.id);
-  return rooms::RoomInfo{row.id, row.score, row.tick_rate, local ? local->info().clients : 0,
-                         row.created_us, s.config.room_capacity, row.state.music_aloud};
+  return rooms::RoomInfo{row.id,         row.score,
+                         row.tick_rate,  local ? local->info().clients : 0,
+                         row.created_us, s.config.room_capacity,
+                         row.state.music_aloud, row.avatar};
 }
 
 json room_json(const rooms::RoomInfo& i, const Request& req) {
@@ -109,6 +111,9 @@ json room_json(const rooms::RoomInfo& i, const Request& req) {
           {"capacity", i.capacity},
           {"created_us", i.created_us},
           {"music_aloud", proto::aloud_name(i.music_aloud)},
+          {"avatar", i.avatar.empty() ? json(nullptr) : json(i.avatar)},
+          {"avatar_url", i.avatar.empty() ? std::string(rooms::kServiceAvatarUrl)
+                                          : rooms::stored_avatar_url(i.avatar)},
           {"ws", "/ws/rooms/" + i.id},
           {"ws_url", host.empty() ? json(nullptr) : json("ws://" + host + "/ws/rooms/" + i.id)}};
 }
@@ -333,7 +338,8 @@ Response create_room(Service& s, const Request& req) {
   if (!body.is_object())
     return problem_for(req, 400, "Bad Request", "the body must be a JSON object");
   for (const auto& [k, v] : body.items())
-    if (k != "score_id" && k != "revision" && k != "tick_rate" && k != "music_aloud")
+    if (k != "score_id" && k != "revision" && k != "tick_rate" && k != "music_aloud" &&
+        k != "avatar")
       return problem_for(req, 400, "Bad Request", "unknown field \"" + k + "\"");
   if (!body.contains("score_id") || !body["score_id"].is_string() ||
       !valid_id(body["score_id"].get<std::string>()))
@@ -361,15 +367,44 @@ Response create_room(Service& s, const Request& req) {
                          "music_aloud must be \"conductor\", \"all\" or \"none\"");
     aloud = *parsed;
   }
+  std::string avatar;  // empty: the service's avatar
+  if (body.contains("avatar") && !body["avatar"].is_null()) {
+    const auto& a = body["avatar"];
+    if (!a.is_string() || !valid_id(a.get<std::string>()))
+      return problem_for(req, 400, "Bad Request", "avatar must be an avatar id string or null");
+    avatar = a.get<std::string>();
+  }
   const std::string score_id = body["score_id"];
   auto rev = s.store->get(score_id, revision);
   if (!rev)
     return problem_for(
         req, 422, "Unknown score",
         "no score " + score_id + (revision ? " with revision " + std::to_string(*revision) : ""));
-  auto compiled = s.compiled(*rev);
-  if (!compiled)
-    return problem_for(req, 500, "Internal Server Error", "the stored score no longer compiles");
+  if (!avatar.empty() && !s.store->avatar_meta(avatar))
+    return problem_for(req, 422, "Unknown avatar",
+                       "no avatar " + avatar + " (see GET /api/avatars)", kProblemInvalidAvatar);
+  std::shared_ptr<const scores::Compiled> compiled;
+  if (avatar.empty()) {
+    compiled = s.compiled(*rev);
+    if (!compiled)
+      return problem_for(req, 500, "Internal Server Error", "the stored score no longer compiles");
+  } else {
+    // the key poses solved on the avatar's own proportions, which may refuse some of them
+    const auto c = s.compiled_on(*rev, avatar);
+    if (!c.compiled) {
+      json errors = json::array();
+      for (const auto& d : c.errors)
+        errors.push_back({{"line", d.pos.line}, {"column", d.pos.column}, {"message", d.message}});
+      json p = {{"type", std::string(kProblemInvalidScore)},
+                {"title", "The score cannot be danced on this avatar"},
+                {"status", 422},
+                {"detail", std::to_string(c.errors.size()) + " error(s) solving score " +
+                               score_id + " on avatar " + avatar + "; no room was made"},
+                {"errors", errors}};
+      return make(422, req, p.dump(), "application/problem+json");
+    }
+    compiled = c.compiled;
+  }
   if (s.scale_out) {
     // the shared mode: the room is its row; instances make their local room when a socket comes
     rooms::RoomRow row;
@@ -379,6 +414,7 @@ Response create_room(Service& s, const Request& req) {
     row.state = rooms::Clock(compiled->timeline, realtime_us()).state();
     row.state.music_aloud = aloud;
     row.created_us = static_cast<std::int64_t>(row.state.at_us);
+    row.avatar = avatar;
     s.scale_out->rows().create(row);
     Response res = json_response(201, req, room_json(row_info(s, row), req));
     res.set(bhttp::field::location, "/api/rooms/" + row.id);
@@ -395,6 +431,7 @@ Response create_room(Service& s, const Request& req) {
       static_cast<double>(shard) / static_cast<double>(s.io.size()), std::move(state),
       created_us, rooms::Relay{});
   room->set_capacity(s.config.room_capacity);
+  room->set_avatar(avatar);
   if (const auto meta = s.store->music_meta(rev->id)) room->set_music(music_ref(rev->id, *meta));
   if (!s.rooms.add(room))
     return problem_for(req, 503, "Service Unavailable",
@@ -587,6 +624,7 @@ Response problem(unsigned status, std::string_view title, std::string_view detai
 
 std::size_t body_limit(const Match& m) {
   if (m.spec && m.spec->music_body) return kMaxMusicBody;
+  if (m.spec && m.spec->avatar_body) return kMaxAvatarBody;
   return m.spec && m.spec->score_body ? kMaxScoreBody : kMaxOtherBody;
 }
 
@@ -995,6 +1033,11 @@ Response respond(Service& s, const Request& req, const Match& m) {
       case Route::score_alignment_get:
       case Route::score_alignment_put:
         return alignment(s, req, m);
+      case Route::avatars_list:
+      case Route::avatars_create:
+      case Route::avatar_get:
+      case Route::avatar_delete:
+        return avatars(s, req, m);
       default:
         break;
     }

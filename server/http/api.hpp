@@ -22,6 +22,8 @@
 
 #include <boost/beast/http.hpp>
 
+#include <array>
+#include <cstdint>
 #include <optional>
 #include <string>
 #include <string_view>
@@ -37,6 +39,7 @@ using Response = bhttp::response<bhttp::string_body>;
 
 inline constexpr std::size_t kMaxScoreBody = 4u * 1024u * 1024u;  // POST/PUT /api/scores
 inline constexpr std::size_t kMaxMusicBody = 64u * 1024u * 1024u;  // PUT /api/scores/{id}/music
+inline constexpr std::size_t kMaxAvatarBody = 32u * 1024u * 1024u;  // POST /api/avatars
 inline constexpr std::size_t kMaxOtherBody = 64u * 1024u;         // every other request
 inline constexpr std::size_t kMaxHeaderBytes = 16u * 1024u;       // request line + headers
 
@@ -55,6 +58,8 @@ inline constexpr std::string_view kProblemUnsupportedMediaType =
     "urn:arabesque:problem:unsupported-media-type";
 inline constexpr std::string_view kProblemInvalidScore = "urn:arabesque:problem:invalid-score";
 inline constexpr std::string_view kProblemInvalidAudio = "urn:arabesque:problem:invalid-audio";
+inline constexpr std::string_view kProblemInvalidAvatar = "urn:arabesque:problem:invalid-avatar";
+inline constexpr std::string_view kProblemAvatarInUse = "urn:arabesque:problem:avatar-in-use";
 inline constexpr std::string_view kProblemExportTooLong = "urn:arabesque:problem:export-too-long";
 inline constexpr std::string_view kProblemUpgradeRequired =
     "urn:arabesque:problem:upgrade-required";
@@ -90,7 +95,8 @@ std::optional<Response> check_access(const Service& s, const Request& req, bool 
                                      std::string_view query_token = {});
 
 // The body limit of a routed request: kMaxMusicBody where its table row takes a recording,
-// kMaxScoreBody where it takes a score, else kMaxOtherBody.
+// kMaxAvatarBody where it takes an avatar, kMaxScoreBody where it takes a score, else
+// kMaxOtherBody.
 std::size_t body_limit(const Match& m);
 
 // The music routes (server/http/music_api.cpp), GET/HEAD/PUT/DELETE /api/scores/{id}/music:
@@ -104,6 +110,27 @@ std::size_t body_limit(const Match& m);
 //    past the end → 416 with Content-Range: bytes */SIZE. HEAD reads nothing from the store.
 //  - DELETE → 204. Unknown score, or a score without music: 404 saying which.
 Response music(Service& s, const Request& req, const Match& m);
+// The avatar routes (server/http/avatar_api.cpp), GET /api/avatars, POST /api/avatars,
+// GET/HEAD/DELETE /api/avatars/{id}:
+//  - POST takes a GLB or VRM (model/gltf-binary, model/vrm, application/octet-stream) or a glTF
+//    with embedded buffers (model/gltf+json), at most kMaxAvatarBody bytes (413), else 415.
+//    It must load as a humanoid with the project's loader (engine/avatar/rig.hpp): else 422
+//    kProblemInvalidAvatar with the loader's message (the missing bones named). Stored as the
+//    GLB the loader writes back (what serve --avatar serves); 201 with Location after the
+//    commit, the body the avatar's JSON. `?name=` (1-100 bytes) names it (default: its id).
+//  - GET /api/avatars: {"avatars": [...]}, oldest first. GET /api/avatars/{id}: the GLB with
+//    a strong ETag (its SHA-256) and Cache-Control: no-cache; If-None-Match → 304; HEAD reads
+//    only the metadata.
+//  - DELETE → 204; 409 kProblemAvatarInUse while a room is solved on it (naming the rooms).
+//  - Unknown avatar: 404.
+Response avatars(Service& s, const Request& req, const Match& m);
+
+// Lower-case hex of a SHA-256 digest (a stored representation's ETag value).
+std::string hex_digest(const std::array<std::uint8_t, 32>& d);
+// If-None-Match (RFC 9110 §13.1.2): "*" or a list of entity tags matching `etag` (a quoted
+// strong tag), compared weakly.
+bool none_match(std::string_view header, const std::string& etag);
+
 // The hello's description of a stored recording.
 proto::MusicRef music_ref(const std::string& score_id, const storage::MusicMeta& meta);
 

@@ -1,5 +1,6 @@
 // The music routes of the REST surface: GET/HEAD/PUT/DELETE /api/scores/{id}/music (one
-// recording per score; contract in api.hpp, server/README.md and openapi.json).
+// recording per score; contract in api.hpp, server/README.md and openapi.json), and the stored
+// representations' validators (hex_digest, none_match) the avatar routes share.
 #include <boost/beast/http.hpp>
 
 #include <charconv>
@@ -13,11 +14,7 @@
 
 namespace server::http {
 
-namespace {
-
-using json = nlohmann::json;
-
-std::string hex(const std::array<std::uint8_t, 32>& d) {
+std::string hex_digest(const std::array<std::uint8_t, 32>& d) {
   std::string out;
   char b[3];
   for (auto v : d) {
@@ -27,9 +24,6 @@ std::string hex(const std::array<std::uint8_t, 32>& d) {
   return out;
 }
 
-std::string etag_of(const storage::MusicMeta& m) { return "\"" + m.sha256 + "\""; }
-
-// If-None-Match (RFC 9110 §13.1.2): "*" or a list of entity tags, compared weakly.
 bool none_match(std::string_view header, const std::string& etag) {
   while (!header.empty()) {
     const std::size_t comma = header.find(',');
@@ -42,6 +36,12 @@ bool none_match(std::string_view header, const std::string& etag) {
   }
   return false;
 }
+
+namespace {
+
+using json = nlohmann::json;
+
+std::string etag_of(const storage::MusicMeta& m) { return "\"" + m.sha256 + "\""; }
 
 bool parse_u64(std::string_view s, std::uint64_t& v) {
   if (s.empty() || s.size() > 19) return false;
@@ -161,7 +161,7 @@ Response put_music(Service& s, const Request& req, const Match& m) {
                            "); send it with Content-Type: " + *sniffed + ". Nothing was stored",
                        kProblemInvalidAudio);
   const bool existed = s.store->music_meta(m.id).has_value();
-  const std::string digest = hex(sha256(body));
+  const std::string digest = hex_digest(sha256(body));
   if (!s.store->put_music(m.id, *declared, body, digest))
     return problem_for(req, 404, "Not Found", "no score " + m.id);
   const auto meta = s.store->music_meta(m.id);

@@ -54,6 +54,10 @@ enum class Route {
   score_music_delete,  // DELETE /api/scores/{id}/music
   score_alignment_get,  // GET /api/scores/{id}/music/alignment: the score's music statements
   score_alignment_put,  // PUT /api/scores/{id}/music/alignment: a revision with new ones
+  avatars_list,   // GET /api/avatars: the stored avatars
+  avatars_create,  // POST /api/avatars: upload a humanoid (GLB, VRM or embedded glTF)
+  avatar_get,     // GET/HEAD /api/avatars/{id}: its GLB
+  avatar_delete,  // DELETE /api/avatars/{id}
   static_file,  // GET/HEAD of the viewer's files (Match::file)
 };
 
@@ -80,6 +84,7 @@ struct RouteSpec {
   std::string_view query = {};  // the query keys it takes, comma-separated; others: bad_request
   bool answered_inline = false;  // cheap and non-blocking: answered on the I/O thread
   bool music_body = false;       // the body is a recording (kMaxMusicBody)
+  bool avatar_body = false;      // the body is an avatar (kMaxAvatarBody)
 };
 
 // The table, in the order the OpenAPI document lists the routes.

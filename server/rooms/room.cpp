@@ -148,7 +148,8 @@ void Room::join(std::shared_ptr<Peer> peer, proto::Role role) {
     h.score = self->score_;
     h.role = role;
     h.tick_rate = self->tick_rate_;
-    h.avatar_url = "/api/avatar.glb";  // the default dancer (server/http/api.cpp)
+    h.avatar_url = self->avatar_.empty() ? std::string(kServiceAvatarUrl)
+                                         : stored_avatar_url(self->avatar_);
     h.skeleton = self->compiled_->joints;
     h.dancers = self->compiled_->timeline.dancers;
     h.duration = self->compiled_->timeline.duration;
@@ -254,7 +255,8 @@ void Room::update_info() {
 
 RoomInfo Room::info() const {
   std::lock_guard lock(info_mu_);
-  return RoomInfo{id_, score_, tick_rate_, info_clients_, created_us_, capacity_, info_aloud_};
+  return RoomInfo{id_,        score_,    tick_rate_,  info_clients_,
+                  created_us_, capacity_, info_aloud_, avatar_};
 }
 
 }  // namespace server::rooms

@@ -59,7 +59,14 @@ struct RoomInfo {
   std::int64_t created_us = 0;
   std::size_t capacity = 0;  // the WebSockets the room admits (all instances together)
   proto::Aloud music_aloud = proto::Aloud::conductor;  // the state's (GET /api/rooms/{id})
+  std::string avatar;  // the stored avatar its dancers are solved on; empty: the service's
 };
+
+// The hello's avatar_url of a room on the service's avatar (serve --avatar's, else the
+// generated dancer: server/http/api.cpp).
+inline constexpr const char* kServiceAvatarUrl = "/api/avatar.glb";
+// The hello's avatar_url of a room on the stored avatar `id` (POST /api/avatars).
+inline std::string stored_avatar_url(const std::string& id) { return "/api/avatars/" + id; }
 
 // The WebSockets one room admits (serve --room-capacity; with --store, across every instance).
 inline constexpr std::size_t kDefaultRoomCapacity = 64;
@@ -115,6 +122,9 @@ class Room : public std::enable_shared_from_this<Room> {
   // The WebSockets the room admits, 1..kMaxRoomCapacity (default kDefaultRoomCapacity). Before
   // start().
   void set_capacity(std::size_t n) { capacity_ = n; }
+  // The stored avatar whose proportions `compiled` was solved on (POST /api/avatars), which the
+  // hello's avatar_url names; empty (the default): the service's avatar. Before start().
+  void set_avatar(std::string id) { avatar_ = std::move(id); }
   // Closes every member with `code` and stops ticking.
   void close(std::uint16_t code, std::string reason);
 
@@ -160,6 +170,7 @@ class Room : public std::enable_shared_from_this<Room> {
 
   std::atomic<std::size_t> elsewhere_{0};
   std::size_t capacity_ = kDefaultRoomCapacity;
+  std::string avatar_;
   mutable std::mutex info_mu_;  // guards info_clients_ for info()
   std::size_t info_clients_ = 0;
   proto::Aloud info_aloud_ = proto::Aloud::conductor;

@@ -53,11 +53,17 @@ arabesque_test(server_store_test storage/store_test.cpp LIBS server_service serv
                PROPERTIES ${PG_TEST_PROPERTIES})
 arabesque_test(server_music_store_test storage/music_store_test.cpp LIBS server_service server_test_pg LABELS server
                PROPERTIES ${PG_TEST_PROPERTIES})
+arabesque_test(server_avatar_store_test storage/avatar_store_test.cpp LIBS server_service server_test_pg LABELS server
+               PROPERTIES ${PG_TEST_PROPERTIES})
 arabesque_test(server_api_test http/api_test.cpp LIBS server_test_support server_service LABELS server)
 target_compile_definitions(server_api_test PRIVATE ARABESQUE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 arabesque_test(server_audio_type_test http/audio_type_test.cpp LIBS server_service LABELS server)
 arabesque_test(server_music_test http/music_test.cpp LIBS server_test_support server_service LABELS server)
 pg_service_suite(server_music_test)
+# the rigs are tests/engine/avatar/odd_rig.hpp's
+arabesque_test(server_avatar_test http/avatar_test.cpp ${PROJECT_SOURCE_DIR}/tests/engine/avatar/odd_rig.cpp
+               LIBS server_test_support server_service LABELS server)
+pg_service_suite(server_avatar_test)
 arabesque_test(server_hardening_test http/hardening_test.cpp LIBS server_test_support server_service LABELS "server;long")
 arabesque_test(server_tools_api_test http/tools_api_test.cpp LIBS server_test_support server_service LABELS server)
 arabesque_test(server_ws_test ws/session_test.cpp LIBS server_test_support server_service LABELS server)
