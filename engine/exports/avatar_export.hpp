@@ -18,9 +18,11 @@
 // proportions), else nothing is written.
 #pragma once
 
+#include <array>
 #include <cstddef>
 #include <cstdint>
 #include <optional>
+#include <string>
 #include <vector>
 
 #include <tiny_gltf.h>
@@ -40,6 +42,13 @@ struct AvatarExportOptions {
 // the rig's skeleton or `dancer` is out of range.
 std::optional<tinygltf::Model> build_avatar_model(const motion::Motion& m, const avatar::Rig& rig,
                                                   const AvatarExportOptions& o = {});
+
+// The joints' names for a BVH of the avatar (BvhOptions::joint_names): each mapped joint its
+// node's name, with every whitespace character made '_' (BVH names are single tokens; Unity's
+// "Left Upper Arm" becomes "Left_Upper_Arm"); a joint the rig lacks, or an empty node name, the
+// joint's VRM name. A name taken already (by an earlier joint in JointId order) gets "_2", "_3",
+// ... so that every name is unique.
+std::array<std::string, skeleton::kJointCount> bvh_joint_names(const avatar::Rig& rig);
 
 // build_avatar_model() as GLB; empty on failure.
 std::vector<std::uint8_t> export_avatar_glb(const motion::Motion& m, const avatar::Rig& rig,

@@ -53,6 +53,7 @@ void vec(std::string& out, glm::dvec3 v) {
 struct Writer {
   const skeleton::Skeleton& s;
   double scale;
+  std::span<const std::string> names;  // empty, or kJointCount (an empty one: the VRM name)
   std::array<std::vector<std::size_t>, kJointCount> children;
   std::vector<std::size_t> order;  // joints in file (depth-first) order
   std::string out;
@@ -62,7 +63,10 @@ struct Writer {
     order.push_back(j);
     tabs(depth);
     out += j == 0 ? "ROOT " : "JOINT ";
-    out += skeleton::name(static_cast<JointId>(j));
+    if (j < names.size() && !names[j].empty())
+      out += names[j];
+    else
+      out += skeleton::name(static_cast<JointId>(j));
     out += '\n';
     tabs(depth);
     out += "{\n";
@@ -129,8 +133,9 @@ glm::dvec3 euler_zxy(const glm::dquat& q_in) {
 }
 
 std::string write_bvh(const skeleton::Skeleton& s, std::span<const BvhFrame> frames,
-                      double frame_time, double units_per_metre) {
-  Writer w{s, units_per_metre, {}, {}, {}};
+                      double frame_time, double units_per_metre,
+                      std::span<const std::string> names) {
+  Writer w{s, units_per_metre, names, {}, {}, {}};
   for (std::size_t j = 1; j < kJointCount; ++j) {
     const auto p = skeleton::parent(static_cast<JointId>(j));
     w.children[static_cast<std::size_t>(p)].push_back(j);
@@ -170,7 +175,7 @@ std::string export_bvh(const motion::Motion& m, const BvhOptions& o) {
   std::vector<BvhFrame> frames(n);
   for (std::size_t i = 0; i < n; ++i)
     m.sample(o.dancer, frame_time(i, fps), o.effort, frames[i].local, frames[i].root);
-  return write_bvh(m.skeleton(), frames, 1.0 / fps, o.units_per_metre);
+  return write_bvh(m.skeleton(), frames, 1.0 / fps, o.units_per_metre, o.joint_names);
 }
 
 }  // namespace engine::exports

@@ -7,7 +7,8 @@
 // - Units: lengths in metres by default (BvhOptions::units_per_metre = 1), which Blender's
 //   importer (scale 1.0) takes as metres; 100 writes centimetres for tools that expect them.
 //   Angles in degrees. Numbers are fixed-point with 6 decimals ('.' decimal point, any locale).
-// - HIERARCHY: the skeleton's 51 joints under their VRM names, depth first from ROOT hips,
+// - HIERARCHY: the skeleton's 51 joints under their VRM names (or BvhOptions::joint_names: your
+//   own avatar's, avatar_export.hpp's bvh_joint_names), depth first from ROOT hips,
 //   children in JointId order, indented with tabs. A joint's OFFSET is its rest offset from its
 //   parent (Skeleton::offset: the normalized bind pose has no rotation, so the BVH rest pose with
 //   all angles 0 is the avatar's bind pose, its hips at the origin). The ROOT's OFFSET is
@@ -50,6 +51,9 @@ struct BvhOptions {
   motion::EffortOverride effort;  // playback override passed to Motion::sample
   std::size_t dancer = 0;         // < Motion::dancer_count()
   double units_per_metre = 1.0;   // 1: metres, 100: centimetres
+  // Each joint's name in the HIERARCHY: unique, without whitespace; an empty one (all, by
+  // default) is the joint's VRM name.
+  std::array<std::string, skeleton::kJointCount> joint_names{};
 };
 
 // One frame: every joint's local rotation (relative to the bind pose) and the root position.
@@ -63,9 +67,11 @@ struct BvhFrame {
 // machine precision everywhere, the gimbal included.
 glm::dvec3 euler_zxy(const glm::dquat& q);
 
-// Writes the file for `frames` sampled every `frame_time` seconds (> 0).
+// Writes the file for `frames` sampled every `frame_time` seconds (> 0). `names`: empty, or
+// kJointCount names as BvhOptions::joint_names.
 std::string write_bvh(const skeleton::Skeleton& s, std::span<const BvhFrame> frames,
-                      double frame_time, double units_per_metre = 1.0);
+                      double frame_time, double units_per_metre = 1.0,
+                      std::span<const std::string> names = {});
 
 // Samples one dancer of the motion as described above and writes it.
 std::string export_bvh(const motion::Motion& m, const BvhOptions& o = {});

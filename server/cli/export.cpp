@@ -56,7 +56,8 @@ constexpr const char* kExportUsage =
     "  --avatar FILE your own avatar (glTF, GLB or VRM humanoid: VRM 0/1, Mixamo, Unity or\n"
     "                Unreal bone names): the poses are solved on its proportions; a GLB is\n"
     "                that avatar (its meshes, names and rest rotations) animated, one dancer\n"
-    "                (the first, or --dancer ID); a BVH has its proportions\n"
+    "                (the first, or --dancer ID); a BVH has its proportions and its bone\n"
+    "                names (spaces made '_'; a bone it lacks keeps its VRM name)\n"
     "Exit status: 0 written, 1 errors in the score or the avatar, or the file cannot be\n"
     "written, 2 usage.\n";
 
@@ -268,6 +269,7 @@ int export_motion(int argc, char** argv) {
     o.effort = effort;
     o.units_per_metre = units;
     o.dancer = dancers.empty() ? 0 : dancers.front();
+    if (rig) o.joint_names = exports::bvh_joint_names(*rig);  // the avatar's own bone names
     if (dancers.empty() && m.dancer_count() > 1) {
       std::cerr << "arabesque export: a BVH file holds one dancer; writing \"" << m.dancer(0).id
                 << "\" (choose another with --dancer ID)\n";

@@ -966,6 +966,7 @@ Response respond(Service& s, const Request& req, const Match& m) {
         o.fps = fps;
         o.dancer = opts.dancer.value_or(0);
         o.units_per_metre = opts.units_per_metre;
+        if (s.avatar) o.joint_names = engine::exports::bvh_joint_names(*s.avatar);  // its names
         Response res = make(200, req, engine::exports::export_bvh(c->motion, o), "text/plain; charset=utf-8");
         res.set(bhttp::field::content_disposition, base + ".bvh\"");
         return res;

@@ -8,7 +8,9 @@
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
+#include <algorithm>
 #include <functional>
+#include <set>
 #include <fstream>
 #include <sstream>
 #include <string>
@@ -19,6 +21,8 @@
 #include <glm/gtc/type_ptr.hpp>
 
 #include "engine/avatar/rig.hpp"
+#include "engine/exports/bvh_export.hpp"
+#include "engine/exports/bvh_import.hpp"
 #include "engine/exports/gltf_export.hpp"
 #include "engine/pipeline/pipeline.hpp"
 #include "engine/skeleton/gltf_loader.hpp"
@@ -233,6 +237,50 @@ TEST(OddRig, KeyPosesAreSolvedOnTheAvatarsProportions) {
     const auto i = skeleton::index(j);
     EXPECT_NEAR(pt[i].y, 1.12f * pd[i].y, 0.02f) << skeleton::name(j);
   }
+}
+
+// `arabesque export --avatar FILE -o x.bvh`: the BVH's joints are the avatar's own bones, by
+// their names (Unity's "Left Upper Arm" as one token), with the avatar's proportions; read back
+// by the BVH reader, every joint has its rig node's name and the offsets the rig's skeleton.
+TEST(OddRig, ABvhOfTheAvatarNamesItsOwnBones) {
+  TempDir dir;
+  const avatar::Rig rig = load(Naming::unity, dir, 1.08f);
+  const pipeline::Result r = solve(&rig);
+  ASSERT_TRUE(r.motion);
+  BvhOptions o;
+  o.fps = 10;
+  o.joint_names = bvh_joint_names(rig);
+  const BvhReadResult read = read_bvh(export_bvh(*r.motion, o));
+  ASSERT_TRUE(read.file) << read.error;
+  const BvhFile& b = *read.file;
+  ASSERT_EQ(b.joints.size(), kJointCount);
+  std::set<std::string> names;
+  int own = 0;
+  for (std::size_t j = 0; j < kJointCount; ++j) {
+    const int node = rig.node[j];
+    const std::string vrm(skeleton::name(static_cast<JointId>(j)));
+    std::string want = node >= 0 ? rig.model.nodes[static_cast<std::size_t>(node)].name : vrm;
+    std::replace(want.begin(), want.end(), ' ', '_');
+    const int at = b.find(want);
+    ASSERT_GE(at, 0) << vrm << " as " << want;
+    EXPECT_TRUE(names.insert(want).second) << want << " twice";
+    if (node >= 0) ++own;
+    if (j > 0) {
+      EXPECT_LT(glm::length(b.joints[static_cast<std::size_t>(at)].offset -
+                            glm::dvec3(r.motion->skeleton().offset[j])),
+                1e-5)
+          << want;
+    }
+  }
+  EXPECT_GE(own, 40) << "most joints are the rig's own bones";
+  EXPECT_GE(b.find("Left_Upper_Arm"), 0);
+  EXPECT_EQ(b.find("leftUpperArm"), -1) << "not under its VRM name";
+  EXPECT_EQ(b.joints[0].name, rig.model.nodes[static_cast<std::size_t>(rig.node[0])].name);
+  // and the proportions are the avatar's, 8% over the default dancer's
+  const auto lower_arm = skeleton::index(JointId::leftLowerArm);
+  EXPECT_NEAR(glm::length(r.motion->skeleton().offset[lower_arm]) /
+                  glm::length(skeleton::default_dancer().offset[lower_arm]),
+              1.08, 0.01);
 }
 
 // A rig that is not a humanoid: the error names the bones it lacks.

@@ -17,6 +17,14 @@ function sampleRecording(type = 'audio/mpeg') {
   if (type !== 'audio/mpeg') throw new Error(`no sample recording of type ${type}`);
   return new Uint8Array([0x49, 0x44, 0x33, 4, 0, 0, 0, 0, 0, 0]);  // an ID3v2 tag
 }
+// A stored avatar (POST /api/avatars): the service's own, as /api/avatar.glb serves it.
+async function postAvatar(base) {
+  const glb = await (await fetch(`${base}/api/avatar.glb`)).arrayBuffer();
+  const r = await fetch(`${base}/api/avatars`, {
+    method: 'POST', headers: { 'content-type': 'model/gltf-binary' }, body: glb });
+  if (r.status !== 201) throw new Error(`POST avatar: ${r.status}`);
+  return (await r.json()).id;
+}
 async function putMusic(base, scoreId) {
   const r = await fetch(`${base}/api/scores/${scoreId}/music`, {
     method: 'PUT', headers: { 'content-type': 'audio/mpeg' }, body: sampleRecording() });
@@ -44,12 +52,17 @@ test('every documented operation is answered with a documented status', async ()
       if (!op) continue;
       // fresh resources for each operation, so that a DELETE does not spoil the next one
       const { score, room } = await createRoom(server.base);
-      const url = path.replace('{id}', path.includes('/rooms/') ? room.id : score.id);
+      const id = path.includes('/rooms/') ? room.id
+        : path.includes('/avatars/') ? await postAvatar(server.base) : score.id;
+      const url = path.replace('{id}', id);
       const init = { method: method.toUpperCase(), headers: {} };
       const content = op.requestBody && Object.keys(op.requestBody.content)[0];
       if (path.endsWith('/music') && method !== 'put') await putMusic(server.base, score.id);
       if (content === 'text/plain') init.body = SAMPLE_SCORE;
       if (content && content.startsWith('audio/')) init.body = sampleRecording(content);
+      if (content === 'model/gltf-binary') {
+        init.body = await (await fetch(`${server.base}/api/avatar.glb`)).arrayBuffer();
+      }
       if (content === 'application/json') {
         init.body = JSON.stringify(path.endsWith('/alignment') ? { offset: 1.5 } : { score_id: score.id });
       }
