@@ -70,6 +70,7 @@ arabesque_test(server_ws_test ws/session_test.cpp LIBS server_test_support serve
 arabesque_test(server_ws_wire_test ws/wire_test.cpp LIBS server_test_support server_service LABELS server)
 arabesque_test(server_wire_frame_test ws/wire_frame_test.cpp LIBS server_service LABELS server)
 arabesque_test(server_scaleout_test scaleout/instances_test.cpp
+               ${PROJECT_SOURCE_DIR}/tests/engine/avatar/odd_rig.cpp
                LIBS server_test_support server_service LABELS "server;postgresql"
                PROPERTIES ${PG_TEST_PROPERTIES})
 # make bench-scaleout: control propagation across instances (not a test: figures only)

@@ -24,7 +24,9 @@
 #include <memory>
 #include <thread>
 
+#include "engine/avatar/rig.hpp"
 #include "proto/frame.hpp"
+#include "tests/engine/avatar/odd_rig.hpp"
 #include "tests/server/support/harness.hpp"
 #include "tests/server/support/pg_cluster.hpp"
 
@@ -101,6 +103,46 @@ TEST_F(ThreeInstances, AScoreSubmittedThroughOneIsListedAndServedByTheOthersRevi
 
   ASSERT_EQ(http(port(2), "DELETE", "/api/scores/" + id).status, 204u);
   EXPECT_EQ(http(port(0), "GET", "/api/scores/" + id).status, 404u);
+}
+
+// An avatar uploaded through A is B's and C's too; a room made through B on it is solved on its
+// proportions by C, which streams it (ScaleOut's local room from the row's avatar).
+TEST_F(ThreeInstances, AnAvatarStoredThroughOneIsEveryInstancesAndARoomOnItIsSolvedOnItAnywhere) {
+  const auto rig = engine::avatar::write_rig_glb(
+      test_support::make_odd_rig(test_support::Naming::unreal, 1.1f));
+  const auto up = http(port(0), "POST", "/api/avatars", std::string(rig.begin(), rig.end()),
+                       "model/gltf-binary");
+  ASSERT_EQ(up.status, 201u) << up.body;
+  const std::string aid = json::parse(up.body).at("id");
+  const auto listed = json::parse(http(port(1), "GET", "/api/avatars").body).at("avatars");
+  ASSERT_EQ(listed.size(), 1u);
+  EXPECT_EQ(listed[0].at("id"), aid);
+  EXPECT_EQ(http(port(2), "GET", "/api/avatars/" + aid).header("etag"), up.header("etag"));
+
+  const std::string sid =
+      json::parse(http(port(0), "POST", "/api/scores", sample_score(), "text/plain").body).at("id");
+  const auto make = [&](const json& body) {
+    const auto r = http(port(1), "POST", "/api/rooms", body.dump(), "application/json");
+    EXPECT_EQ(r.status, 201u) << r.body;
+    return json::parse(r.body).value("id", "");
+  };
+  const std::string on_avatar = make({{"score_id", sid}, {"avatar", aid}});
+  const std::string plain = make({{"score_id", sid}});
+  EXPECT_EQ(json::parse(http(port(2), "GET", "/api/rooms/" + on_avatar).body).at("avatar"), aid);
+  const auto hello = [&](const std::string& rid) {
+    WsClient ws(port(2), "/ws/rooms/" + rid);
+    const auto h = ws.read_type("hello");
+    EXPECT_TRUE(h) << rid;
+    return h ? json::parse(*h) : json::object();
+  };
+  const json h = hello(on_avatar), h0 = hello(plain);
+  EXPECT_EQ(h.at("avatar_url"), "/api/avatars/" + aid);
+  EXPECT_EQ(h0.at("avatar_url"), "/api/avatar.glb");
+  const double hips = h.at("skeleton").at("joints")[0].at("offset")[1].get<double>();
+  const double hips0 = h0.at("skeleton").at("joints")[0].at("offset")[1].get<double>();
+  EXPECT_NEAR(hips / hips0, 1.1, 0.01);
+  // in use by a room (a row): not deleted through any instance
+  EXPECT_EQ(http(port(0), "DELETE", "/api/avatars/" + aid).status, 409u);
 }
 
 TEST_F(ThreeInstances, AConductorOnADrivesViewersOnBAndCOnOneClock) {
@@ -555,7 +597,7 @@ TEST(Migrate, ASqliteStoreMovesIntoPostgresqlWithEveryRevisionOnceOnly) {
   if (const std::string m = PgCluster::missing(); !m.empty()) GTEST_SKIP() << m;
   const std::string uri = PgCluster::shared().create_database(fresh_db());
   TempDir sqlite;
-  std::string id;
+  std::string id, avatar_id, avatar_glb;
   json before;
   {
     ServerProcess s(sqlite.path());
@@ -567,6 +609,13 @@ TEST(Migrate, ASqliteStoreMovesIntoPostgresqlWithEveryRevisionOnceOnly) {
     before = json::parse(http(s.port(), "GET", "/api/scores/" + id + "?revision=1").body);
     ASSERT_EQ(http(s.port(), "PUT", "/api/scores/" + id + "/music", tiny_wav(), "audio/wav").status,
               201u);
+    const auto rig = engine::avatar::write_rig_glb(
+        test_support::make_odd_rig(test_support::Naming::mixamo));
+    const auto up = http(s.port(), "POST", "/api/avatars?name=moved",
+                         std::string(rig.begin(), rig.end()), "model/gltf-binary");
+    ASSERT_EQ(up.status, 201u) << up.body;
+    avatar_id = json::parse(up.body).at("id");
+    avatar_glb = http(s.port(), "GET", "/api/avatars/" + avatar_id).body;
     s.stop(SIGTERM);
   }
   const std::string cmd = std::string(ARABESQUE_BIN) + " migrate --data " + sqlite.path() +
@@ -590,6 +639,14 @@ TEST(Migrate, ASqliteStoreMovesIntoPostgresqlWithEveryRevisionOnceOnly) {
   const auto music = http(pg.port(), "GET", "/api/scores/" + id + "/music");
   EXPECT_EQ(music.status, 200u);
   EXPECT_EQ(music.body, tiny_wav());
+  // and the avatar, once
+  EXPECT_NE(said.find("0 avatar(s) copied"), std::string::npos) << said;
+  const auto avatar = http(pg.port(), "GET", "/api/avatars/" + avatar_id);
+  EXPECT_EQ(avatar.status, 200u);
+  EXPECT_EQ(avatar.body, avatar_glb);
+  const auto avatars = json::parse(http(pg.port(), "GET", "/api/avatars").body).at("avatars");
+  ASSERT_EQ(avatars.size(), 1u);
+  EXPECT_EQ(avatars[0].at("name"), "moved");
   EXPECT_NE(std::system((std::string(ARABESQUE_BIN) + " migrate --data x 2>/dev/null").c_str()), 0);
 }
 
