@@ -35,13 +35,30 @@ namespace engine::exports {
 struct AvatarExportOptions {
   double fps = 30.0;              // finite and > 0
   motion::EffortOverride effort;  // playback override passed to Motion::sample
-  std::size_t dancer = 0;         // < Motion::dancer_count()
+  std::size_t dancer = 0;         // < Motion::dancer_count() (build_avatar_model)
 };
 
 // The avatar's model with the dancer's animation; nullopt when the motion was not compiled on
 // the rig's skeleton or `dancer` is out of range.
 std::optional<tinygltf::Model> build_avatar_model(const motion::Motion& m, const avatar::Rig& rig,
                                                   const AvatarExportOptions& o = {});
+
+// Several dancers (`dancers`, in that order; empty: every dancer) in one model
+// (avatar_dancers.cpp): one copy of the avatar's node tree per dancer under its own root node
+// "dancer <id>" (a skinned mesh that is a root of the avatar's scene stays at the scene's root,
+// as glTF's validator asks), every node's name ending in "_<id>" so that names are unique; the
+// meshes, materials and images are shared, each copy has its own skins. animations[0] ("all
+// dancers") moves every dancer, animations[1 + k] dancer k alone (named with its id), each as
+// build_avatar_model() writes it; scenes[0].extras.dancers = [{id, name, animation, hips,
+// root}]. nullopt as build_avatar_model().
+std::optional<tinygltf::Model> build_avatar_dancers_model(const motion::Motion& m,
+                                                          const avatar::Rig& rig,
+                                                          const AvatarExportOptions& o = {},
+                                                          std::vector<std::size_t> dancers = {});
+// build_avatar_dancers_model() as GLB; empty on failure.
+std::vector<std::uint8_t> export_avatar_dancers_glb(const motion::Motion& m, const avatar::Rig& rig,
+                                                    const AvatarExportOptions& o = {},
+                                                    std::vector<std::size_t> dancers = {});
 
 // The joints' names for a BVH of the avatar (BvhOptions::joint_names): each mapped joint its
 // node's name, with every whitespace character made '_' (BVH names are single tokens; Unity's

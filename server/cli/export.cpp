@@ -55,8 +55,10 @@ constexpr const char* kExportUsage =
     "  --units m|cm  BVH lengths (default m)\n"
     "  --avatar FILE your own avatar (glTF, GLB or VRM humanoid: VRM 0/1, Mixamo, Unity or\n"
     "                Unreal bone names): the poses are solved on its proportions; a GLB is\n"
-    "                that avatar (its meshes, names and rest rotations) animated, one dancer\n"
-    "                (the first, or --dancer ID); a BVH has its proportions and its bone\n"
+    "                that avatar (its meshes, names and rest rotations) animated: with\n"
+    "                --dancer ID (or a solo) that avatar's own file, else one copy of it per\n"
+    "                dancer under a root node \"dancer ID\", node names ending in \"_ID\";\n"
+    "                a BVH has its proportions and its bone\n"
     "                names (spaces made '_'; a bone it lacks keeps its VRM name)\n"
     "Exit status: 0 written, 1 errors in the score or the avatar, or the file cannot be\n"
     "written, 2 usage.\n";
@@ -244,11 +246,9 @@ int export_motion(int argc, char** argv) {
     o.fps = fps;
     o.effort = effort;
     o.dancer = dancers.empty() ? 0 : dancers.front();
-    if (dancers.empty() && m.dancer_count() > 1) {
-      std::cerr << "arabesque export: a GLB of your own avatar holds one dancer; writing \""
-                << m.dancer(0).id << "\" (choose another with --dancer ID)\n";
-    }
-    bytes = exports::export_avatar_glb(m, *rig, o);
+    // one dancer: the avatar's file as it is; several: a copy of it per dancer
+    bytes = dancers.empty() && m.dancer_count() > 1 ? exports::export_avatar_dancers_glb(m, *rig, o)
+                                                    : exports::export_avatar_glb(m, *rig, o);
     if (bytes.empty()) {
       std::cerr << "arabesque export: the glTF writer failed\n";
       return 1;

@@ -130,18 +130,18 @@ std::vector<glm::mat4> evaluate(const tinygltf::Model& m, std::size_t frame) {
 // Largest distance, over every frame of the export, between the rig's hands, feet and head
 // (in the skeleton's space) and where the engine solved them.
 float worst_distance(const avatar::Rig& rig, const motion::Motion& m, const tinygltf::Model& out,
-                     double fps) {
+                     double fps, std::size_t dancer = 0, int node_base = 0) {
   const auto times = sample_times(m, fps);
   float worst = 0.0f;
   std::array<glm::quat, kJointCount> local{}, wrot{};
   std::array<glm::vec3, kJointCount> wpos{};
   for (std::size_t f = 0; f < times.size(); f += 3) {
     glm::vec3 root;
-    m.sample(0, times[f], {}, local, root);
+    m.sample(dancer, times[f], {}, local, root);
     skeleton::forward(m.skeleton(), local, root, wrot, wpos);
     const auto world = evaluate(out, f);
     for (JointId j : kEnds) {
-      const glm::vec3 a(world[static_cast<std::size_t>(rig.node[skeleton::index(j)])][3]);
+      const glm::vec3 a(world[static_cast<std::size_t>(rig.node[skeleton::index(j)] + node_base)][3]);
       const glm::vec3 in_skeleton = rig.turn * a - glm::vec3(0.0f, rig.floor_y, 0.0f);
       worst = std::max(worst, glm::distance(in_skeleton, wpos[skeleton::index(j)]));
     }
@@ -237,6 +237,64 @@ TEST(OddRig, KeyPosesAreSolvedOnTheAvatarsProportions) {
     const auto i = skeleton::index(j);
     EXPECT_NEAR(pt[i].y, 1.12f * pd[i].y, 0.02f) << skeleton::name(j);
   }
+}
+
+// A duet in your own avatar: a copy of the rig per dancer under its own root, names unique, each
+// dancer's animation moving only its copy, and every copy's hands and feet where the engine
+// solved that dancer's (animations[0] moves them all).
+TEST(OddRig, ADuetInTheAvatarHasACopyPerDancerEachAnimated) {
+  TempDir dir;
+  const avatar::Rig rig = load(Naming::unreal, dir);
+  const pipeline::Result r = solve(&rig);
+  ASSERT_TRUE(r.motion);
+  ASSERT_EQ(r.motion->dancer_count(), 2u);
+  AvatarExportOptions o;
+  o.fps = 12;
+  const auto bytes = export_avatar_dancers_glb(*r.motion, rig, o);
+  ASSERT_FALSE(bytes.empty());
+  tinygltf::TinyGLTF io;
+  tinygltf::Model out;
+  std::string err, warn;
+  ASSERT_TRUE(io.LoadBinaryFromMemory(&out, &err, &warn, bytes.data(),
+                                      static_cast<unsigned>(bytes.size())))
+      << err;
+  const std::size_t n = rig.model.nodes.size();
+  ASSERT_EQ(out.nodes.size(), 2 * n + 2);
+  std::set<std::string> names;
+  for (const auto& node : out.nodes)
+    if (!node.name.empty()) EXPECT_TRUE(names.insert(node.name).second) << node.name << " twice";
+  ASSERT_EQ(out.animations.size(), 3u);
+  const std::string a = r.motion->dancer(0).id, b = r.motion->dancer(1).id;
+  EXPECT_EQ(out.animations[1].name, a);
+  EXPECT_EQ(out.animations[2].name, b);
+  EXPECT_EQ(out.skins.size(), 2 * rig.model.skins.size());
+  // each dancer's root holds its copy: the nodes its animation moves are under it
+  const auto& dancers = out.scenes[0].extras.Get("dancers");
+  ASSERT_EQ(dancers.ArrayLen(), 2u);
+  std::vector<int> parent(out.nodes.size(), -1);
+  for (std::size_t i = 0; i < out.nodes.size(); ++i)
+    for (int c : out.nodes[i].children) parent[static_cast<std::size_t>(c)] = static_cast<int>(i);
+  auto root_of = [&](int i) {
+    while (parent[static_cast<std::size_t>(i)] >= 0) i = parent[static_cast<std::size_t>(i)];
+    return i;
+  };
+  for (int k = 0; k < 2; ++k) {
+    const auto& d = dancers.Get(k);
+    const int root = d.Get("root").GetNumberAsInt();
+    EXPECT_EQ(out.nodes[static_cast<std::size_t>(root)].name, "dancer " + d.Get("id").Get<std::string>());
+    EXPECT_EQ(root_of(d.Get("hips").GetNumberAsInt()), root);
+    for (const auto& c : out.animations[static_cast<std::size_t>(1 + k)].channels)
+      EXPECT_EQ(root_of(c.target_node), root) << "dancer " << k << " node " << c.target_node;
+  }
+  // the second dancer's copy: its nodes in the rig's order from where its hips are
+  const int base = dancers.Get(1).Get("hips").GetNumberAsInt() -
+                   rig.node[skeleton::index(JointId::hips)];
+  EXPECT_GE(base, static_cast<int>(n));
+  EXPECT_EQ(out.nodes[static_cast<std::size_t>(rig.node[skeleton::index(JointId::leftLowerArm)] + base)].name,
+            "lowerarm_l_" + b);
+  EXPECT_EQ(dancers.Get(0).Get("hips").GetNumberAsInt(), rig.node[skeleton::index(JointId::hips)]);
+  EXPECT_LT(worst_distance(rig, *r.motion, out, o.fps, 0, 0), 0.03f);
+  EXPECT_LT(worst_distance(rig, *r.motion, out, o.fps, 1, base), 0.03f);
 }
 
 // `arabesque export --avatar FILE -o x.bvh`: the BVH's joints are the avatar's own bones, by
