@@ -102,12 +102,10 @@ EncodeResult encode_frame(const FrameHeader& header, std::size_t joint_count,
       put_f32(p + 1 + 4 * k, d.root[k]);
     }
     p += kDancerHeaderSize;
-    for (const Quat& q : d.rotations) {
-      if (!pack_quat(q, std::span<std::uint8_t, kPackedQuatSize>(p, kPackedQuatSize))) {
-        return {FrameError::bad_rotation, 0};
-      }
-      p += kPackedQuatSize;
+    if (!pack_quats(d.rotations, std::span(p, joint_count * kPackedQuatSize))) {
+      return {FrameError::bad_rotation, 0};
     }
+    p += joint_count * kPackedQuatSize;
   }
   assert(static_cast<std::size_t>(p - out.data()) == size);
   return {FrameError::ok, size};

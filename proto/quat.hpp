@@ -36,6 +36,22 @@ inline constexpr double kMaxQuatErrorDeg = 0.00858;
 // component or is zero.
 bool pack_quat(const Quat& q, std::span<std::uint8_t, kPackedQuatSize> out) noexcept;
 
+// pack_quat of every qs[i] into out[6 i, 6 i + 6), the same bytes, several rotations at a time
+// (proto/pack_quats.cpp). Returns false when some rotation is refused (each refused one gets the
+// identity, the others their bytes), or, writing nothing, when out holds fewer than
+// 6 * qs.size() bytes.
+bool pack_quats(std::span<const Quat> qs, std::span<std::uint8_t> out) noexcept;
+
+namespace detail {
+// pack_quats along one chosen path, for the tests and benchmarks that compare the paths: the
+// lanes built for the baseline instruction set, those built for AVX2, or pack_quat one rotation
+// at a time. Returns false also when the path is not available (pack_path_available).
+enum class PackPath : std::uint8_t { best, one_by_one, portable_lanes, avx2_lanes };
+bool pack_quats_with(PackPath path, std::span<const Quat> qs,
+                     std::span<std::uint8_t> out) noexcept;
+bool pack_path_available(PackPath path) noexcept;
+}  // namespace detail
+
 // Reads 6 bytes written by pack_quat. Returns false when the reserved bit (bit 47, the top bit of
 // byte 5) is set; `out` is then left unchanged. Every other bit pattern decodes to a unit
 // quaternion (code 32767 is read by the same formula as the others).

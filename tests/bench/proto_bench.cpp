@@ -2,6 +2,7 @@
 // against a JSON encoding of the same frame (counters: bytes_per_dancer, json_ratio).
 #include <benchmark/benchmark.h>
 
+#include <algorithm>
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -121,6 +122,36 @@ void BM_PackQuatReference(benchmark::State& state) {
 }
 BENCHMARK(BM_PackQuat);
 BENCHMARK(BM_PackQuatReference);
+
+// The same 4,096 rotations through proto::pack_quats, one dancer's 51 at a time as encode_frame
+// packs them, along each of its paths (arg: proto::detail::PackPath).
+void BM_PackQuats(benchmark::State& state) {
+  const auto path = static_cast<proto::detail::PackPath>(state.range(0));
+  if (!proto::detail::pack_path_available(path)) {
+    state.SkipWithError("path not available on this processor");
+    return;
+  }
+  proto::examples::Rng rng{42};
+  std::vector<proto::Quat> qs(4096);
+  for (auto& q : qs) q = rng.quat();
+  std::vector<std::uint8_t> out(qs.size() * proto::kPackedQuatSize);
+  for (auto _ : state) {
+    for (std::size_t i = 0; i < qs.size(); i += kJoints) {
+      const std::size_t n = std::min(kJoints, qs.size() - i);
+      proto::detail::pack_quats_with(
+          path, std::span(qs.data() + i, n),
+          std::span(out.data() + i * proto::kPackedQuatSize, n * proto::kPackedQuatSize));
+    }
+    benchmark::DoNotOptimize(out.data());
+    benchmark::ClobberMemory();
+  }
+  state.SetItemsProcessed(static_cast<std::int64_t>(state.iterations() * qs.size()));
+}
+BENCHMARK(BM_PackQuats)
+    ->ArgName("path")
+    ->Arg(static_cast<int>(proto::detail::PackPath::one_by_one))
+    ->Arg(static_cast<int>(proto::detail::PackPath::portable_lanes))
+    ->Arg(static_cast<int>(proto::detail::PackPath::avx2_lanes));
 
 }  // namespace
 

@@ -1,6 +1,7 @@
 # proto/: the room WebSocket protocol. The C++ and the JavaScript sides are both tested against
 # proto/vectors/.
 arabesque_test(proto_quat_test quat_test.cpp LIBS proto)
+arabesque_test(proto_pack_quats_test pack_quats_test.cpp LIBS proto)
 arabesque_test(proto_frame_test frame_test.cpp LIBS proto)
 arabesque_test(proto_messages_test messages_test.cpp LIBS proto)
 
