@@ -34,9 +34,9 @@
 #include <boost/beast/core.hpp>
 #include <boost/beast/http.hpp>
 #include <boost/beast/websocket.hpp>
+#include <boost/container/deque.hpp>
 
 #include <chrono>
-#include <deque>
 #include <memory>
 #include <string>
 
@@ -108,7 +108,10 @@ class Session : public rooms::Peer,
   const std::string remote_;
   boost::asio::steady_timer close_timer_;
 
-  std::deque<Item> queue_;  // waiting behind the write in flight
+  // waiting behind the write in flight; Boost's deque allocates nothing until something waits
+  // (std::deque allocates a 512-byte block and its map for every socket: README, "Memory per
+  // streaming socket")
+  boost::container::deque<Item> queue_;
   std::optional<Item> in_flight_;  // a text Beast writes, or the rest of a frame
   // when the write in flight started, or when a frame began to wait behind a write of Beast's
   // own (a ping, a pong): the stall clock
