@@ -15,8 +15,10 @@
 //  - Off where io_uring is refused: built without liburing, io_uring_setup refused by the kernel
 //    or a seccomp policy, or ARABESQUE_IO_URING=0 in the environment. Then collecting() is false
 //    and the sockets send() at once (server/ws/session.cpp). mode() says which, for the log.
-//    A thread whose ring fails a submission (an error, fewer sends submitted or completed than
-//    given) reports those sends as failed, discards the ring and sends on its own from then on.
+//  - A send never costs its socket because of the ring: a thread whose ring refuses a
+//    submission or takes only part of it sends the rest with send() (their bytes never went to
+//    the ring), discards the ring and sends on its own from then on. Only a send the ring took
+//    and never completed is reported as failed (send_batch.cpp, submit()).
 #pragma once
 
 #include <cstdint>

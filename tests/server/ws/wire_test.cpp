@@ -12,11 +12,13 @@
 
 #include <gtest/gtest.h>
 
+#include <cerrno>
 #include <chrono>
 #include <cstdlib>
 #include <cstring>
 #include <iostream>
 #include <map>
+#include <memory>
 #include <optional>
 #include <string>
 #include <thread>
@@ -106,6 +108,25 @@ class RawWs {
     m.payload = buf_.substr(header, len);
     buf_.erase(0, header + len);
     return m;
+  }
+
+  // Reads what the socket holds now, without waiting, and appends the whole messages buffered
+  // to `out`; false once the service closed the connection or the socket failed.
+  bool drain(std::vector<WireMessage>& out) {
+    bool alive = true;
+    for (;;) {
+      char chunk[8192];
+      const ssize_t n = ::recv(fd_, chunk, sizeof chunk, MSG_DONTWAIT);
+      if (n > 0) {
+        buf_.append(chunk, static_cast<std::size_t>(n));
+        continue;
+      }
+      if (n < 0 && errno == EINTR) continue;
+      alive = n < 0 && (errno == EAGAIN || errno == EWOULDBLOCK);
+      break;
+    }
+    while (auto m = next(0ms)) out.push_back(std::move(*m));
+    return alive;
   }
 
   // A masked client frame (RFC 6455 §5.3).
@@ -334,6 +355,79 @@ TEST_P(Wire, APongOwedWhileAFrameIsHalfWrittenWaitsForItsRest) {
       << "the socket lagged: frames waited behind a half-written one";
   EXPECT_EQ(metrics.find("\narabesque_ws_too_slow_total 1"), std::string::npos)
       << "a reader that catches up inside the stall limit is not closed";
+}
+
+// Many sockets of one room in each tick's batch, half of them lagging (a small receive buffer,
+// read in bursts inside the stall limit): tick after tick the kernel takes part of a frame or
+// nothing of it (EAGAIN) on those, whole frames on the others, in the same submission. No
+// connection is lost: every socket stays open without a close frame, parses as whole frames to
+// the end, its frame indices only increase, and the sockets that keep up miss next to nothing.
+TEST_P(Wire, LaggingAndKeepingUpSocketsInOneBatchAllStayConnected) {
+  constexpr double kTick = 120;
+  constexpr int kLagging = 16, kKeepingUp = 16;
+  const Room r = make_room(server->port(), kTick);
+  RawWs conductor(server->port(), "/ws/rooms/" + r.room + "?role=conductor");
+  ASSERT_TRUE(conductor.open()) << conductor.response();
+  std::vector<std::unique_ptr<RawWs>> socks;
+  for (int i = 0; i < kLagging + kKeepingUp; ++i) {
+    socks.push_back(std::make_unique<RawWs>(server->port(), "/ws/rooms/" + r.room,
+                                            i < kLagging ? 2048 : 0));
+    ASSERT_TRUE(socks.back()->open()) << i << ": " << socks.back()->response();
+  }
+  conductor.send_frame(kText, R"({"type":"play"})");
+  struct Seen {
+    int frames = 0;
+    std::optional<std::uint32_t> last;
+    std::chrono::steady_clock::time_point last_at;
+    bool alive = true;
+  };
+  std::vector<Seen> seen(socks.size());
+  auto read = [&](std::size_t i) {
+    std::vector<WireMessage> got;
+    seen[i].alive = seen[i].alive && socks[i]->drain(got);
+    for (const auto& m : got) {
+      ASSERT_NE(m.opcode, 8) << "socket " << i << " closed by the service: " << m.payload.substr(2);
+      if (m.opcode != kBinary) continue;
+      const auto f = frame_of(m);
+      if (seen[i].last) {
+        ASSERT_GT(f.header().frame_index, *seen[i].last) << "socket " << i;
+      }
+      seen[i].last = f.header().frame_index;
+      seen[i].last_at = std::chrono::steady_clock::now();
+      ++seen[i].frames;
+    }
+  };
+  // lagging sockets: 1.3 s without reading (their buffers fill in well under a second at 120
+  // frames a second), 0.4 s reading, twice, then everyone reads for a second
+  const auto start = std::chrono::steady_clock::now();
+  auto lagging_reads = [&](std::chrono::steady_clock::duration t) {
+    return (t > 1300ms && t < 1700ms) || t > 3000ms;
+  };
+  while (std::chrono::steady_clock::now() - start < 4000ms) {
+    const auto t = std::chrono::steady_clock::now() - start;
+    for (std::size_t i = 0; i < socks.size(); ++i) {
+      if (static_cast<int>(i) >= kLagging || lagging_reads(t)) read(i);
+      if (::testing::Test::HasFatalFailure()) return;
+    }
+    std::vector<WireMessage> ignored;
+    conductor.drain(ignored);
+    std::this_thread::sleep_for(2ms);
+  }
+  const auto end = std::chrono::steady_clock::now();
+  for (std::size_t i = 0; i < socks.size(); ++i) {
+    EXPECT_TRUE(seen[i].alive) << "socket " << i << " lost";
+    EXPECT_LT(end - seen[i].last_at, 500ms) << "socket " << i << " still streams at the end";
+    if (static_cast<int>(i) >= kLagging)
+      EXPECT_GT(seen[i].frames, static_cast<int>(3.5 * kTick * 0.8)) << "socket " << i;
+  }
+  const auto metrics = http(server->port(), "GET", "/metrics").body;
+  const auto dropped = metrics.find("\narabesque_frames_dropped_total ");
+  ASSERT_NE(dropped, std::string::npos);
+  EXPECT_GT(std::stod(metrics.substr(dropped + 32)), 0)
+      << "the lagging sockets had frames waiting behind half-written ones";
+  const auto too_slow = metrics.find("\narabesque_ws_too_slow_total ");
+  ASSERT_NE(too_slow, std::string::npos);
+  EXPECT_EQ(std::stod(metrics.substr(too_slow + 29)), 0) << "no socket closed as too slow";
 }
 
 }  // namespace
