@@ -77,24 +77,28 @@ void Session::on_accept(beast::error_code ec) {
 }
 
 void Session::do_read() {
-  ws_.async_read(buffer_,
-                 recycled(beast::bind_front_handler(&Session::on_read, shared_from_this())));
+  ws_.async_read_some(buffer_, kReadPart,
+                      recycled(beast::bind_front_handler(&Session::on_read, shared_from_this())));
 }
 
-void Session::on_read(beast::error_code ec, std::size_t bytes) {
+// Beast checks the message's size against read_message_max and its UTF-8 as the parts arrive;
+// the parts gather in buffer_ until the message is done.
+void Session::on_read(beast::error_code ec, std::size_t) {
   if (ec) {
     close_timer_.cancel();
     return fail(ec, "read");
   }
+  if (!ws_.is_message_done()) return do_read();
   if (!ws_.got_text()) {
-    buffer_.consume(bytes);
+    buffer_.clear();
     close_with(static_cast<std::uint16_t>(websocket::close_code::policy_error),
                "binary messages are not allowed");
   } else {
     std::string text = beast::buffers_to_string(buffer_.data());
-    buffer_.consume(bytes);
+    buffer_.clear();
     on_text(std::move(text));
   }
+  if (buffer_.capacity() > kReadPart) buffer_.shrink_to_fit();  // a long message's room
   do_read();
 }
 

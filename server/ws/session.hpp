@@ -56,6 +56,11 @@ inline constexpr double kRateBurst = 20, kRatePerSecond = 10;
 inline constexpr int kMaxRateLimited = 20;
 inline constexpr int kSendBufferBytes = 64 * 1024;  // SO_SNDBUF of a room socket
 inline constexpr std::int64_t kMetricsBatch = 32;   // frames per flush of the sent counters
+// Bytes of an inbound message asked for per read: Beast's whole-message read reserves 1,536
+// bytes in the session's buffer before anything arrives, on every socket, though a viewer
+// never sends a message; reading a message in parts of this size reserves only this much
+// (README, "Memory per streaming socket").
+inline constexpr std::size_t kReadPart = 128;
 
 class Session : public rooms::Peer,
                 public FrameStream::Listener,
@@ -84,7 +89,7 @@ class Session : public rooms::Peer,
   };
   void on_accept(boost::beast::error_code ec);
   void do_read();
-  void on_read(boost::beast::error_code ec, std::size_t bytes);
+  void on_read(boost::beast::error_code ec, std::size_t bytes);  // a part of a message
   void on_text(std::string text);
   void enqueue(Item item);
   // Starts writing `item`; true when it went out whole at once (a frame the kernel took).

@@ -417,6 +417,28 @@ TEST_F(Ws, BadPeersGetTheirCloseCodesWhileAnotherRoomStreams) {
   }
 }
 
+// The session reads a message in parts of kReadPart bytes (server/ws/session.hpp): a control
+// message many parts long, its JSON spread over the parts, arrives whole and acts once; and one
+// of exactly kMaxControlBytes is still accepted (the next byte closes 1009, above).
+TEST_F(Ws, AControlMessageOfManyReadPartsArrivesWhole) {
+  const Room r = make_room(server->port(), 30);
+  WsClient conductor(server->port(), "/ws/rooms/" + r.room + "?role=conductor");
+  ASSERT_TRUE(conductor.read_type("hello"));
+  for (const std::size_t size : {server::ws::kReadPart + 1, 10 * server::ws::kReadPart + 7,
+                                 proto::kMaxControlBytes}) {
+    const std::string body = R"("type":"seek","time":2.5,"id":")" + std::to_string(size) + "\"";
+    std::string text = "{" + std::string((size - body.size() - 2) / 2, ' ') + body;
+    text += std::string(size - text.size() - 1, ' ') + "}";
+    ASSERT_EQ(text.size(), size);
+    conductor.send_text(text);
+    const auto state = conductor.read_type("state");
+    ASSERT_TRUE(state) << size << " bytes";
+    const json j = json::parse(*state);
+    EXPECT_EQ(j.at("id"), std::to_string(size));
+    EXPECT_DOUBLE_EQ(j.at("state").at("time").get<double>(), 2.5);
+  }
+}
+
 TEST_F(Ws, ControlMessagesAreRateLimitedWithOneReplyEach) {
   const Room r = make_room(server->port());
   WsClient c(server->port(), "/ws/rooms/" + r.room + "?role=conductor");

@@ -417,8 +417,9 @@ TEST_P(Wire, LaggingAndKeepingUpSocketsInOneBatchAllStayConnected) {
   for (std::size_t i = 0; i < socks.size(); ++i) {
     EXPECT_TRUE(seen[i].alive) << "socket " << i << " lost";
     EXPECT_LT(end - seen[i].last_at, 500ms) << "socket " << i << " still streams at the end";
-    if (static_cast<int>(i) >= kLagging)
+    if (static_cast<int>(i) >= kLagging) {
       EXPECT_GT(seen[i].frames, static_cast<int>(3.5 * kTick * 0.8)) << "socket " << i;
+    }
   }
   const auto metrics = http(server->port(), "GET", "/metrics").body;
   const auto dropped = metrics.find("\narabesque_frames_dropped_total ");
