@@ -52,10 +52,6 @@ Response make(unsigned status, const Request& req, std::string body, std::string
   return res;
 }
 
-Response json_response(unsigned status, const Request& req, const json& j) {
-  return make(status, req, j.dump(), "application/json");
-}
-
 bool iequals_prefix(std::string_view s, std::string_view prefix) {
   if (s.size() < prefix.size()) return false;
   for (std::size_t i = 0; i < prefix.size(); ++i) {
@@ -576,6 +572,17 @@ Response alignment(Service& s, const Request& req, const Match& m) {
 }
 
 }  // namespace
+
+Response bare_response(unsigned status, const Request& req) {
+  Response res{static_cast<bhttp::status>(status), req.version()};
+  res.set(bhttp::field::server, kServerName);
+  res.keep_alive(req.keep_alive());
+  return res;
+}
+
+Response json_response(unsigned status, const Request& req, const json& j) {
+  return make(status, req, j.dump(), "application/json");
+}
 
 Response problem_for(const Request& req, unsigned status, std::string_view title,
                      std::string_view detail, std::string_view type) {

@@ -21,6 +21,7 @@
 #pragma once
 
 #include <boost/beast/http.hpp>
+#include <nlohmann/json_fwd.hpp>
 
 #include <array>
 #include <cstdint>
@@ -81,6 +82,12 @@ Response problem(unsigned status, std::string_view title, std::string_view detai
 // problem() in the HTTP version and keep-alive of the request it answers.
 Response problem_for(const Request& req, unsigned status, std::string_view title,
                      std::string_view detail, std::string_view type = {});
+
+// A response of `status` in the request's HTTP version and keep-alive, with the Server header;
+// body and content type are the caller's.
+Response bare_response(unsigned status, const Request& req);
+// `j` as application/json, in the request's HTTP version and keep-alive.
+Response json_response(unsigned status, const Request& req, const nlohmann::json& j);
 
 // `s` without leading and trailing spaces and tabs (header values, RFC 9110 OWS).
 std::string_view trim(std::string_view s);

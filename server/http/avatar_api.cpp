@@ -25,21 +25,6 @@ constexpr std::size_t kMaxAvatarName = 100;
 
 std::string etag_of(const storage::AvatarMeta& a) { return "\"" + a.sha256 + "\""; }
 
-Response base(unsigned status, const Request& req) {
-  Response res{static_cast<bhttp::status>(status), req.version()};
-  res.set(bhttp::field::server, "arabesque/0.1");
-  res.keep_alive(req.keep_alive());
-  return res;
-}
-
-Response json_answer(unsigned status, const Request& req, const json& j) {
-  Response res = base(status, req);
-  res.set(bhttp::field::content_type, "application/json");
-  res.body() = j.dump();
-  res.prepare_payload();
-  return res;
-}
-
 // The stored summary with the avatar's identity added.
 json avatar_json(const storage::AvatarMeta& a) {
   json j = json::parse(a.summary, nullptr, false);
@@ -124,7 +109,7 @@ Response create(Service& s, const Request& req, const Match& m) {
   meta.summary = summary_of(*loaded.rig);
   meta.sha256 = hex_digest(sha256(bytes));
   const auto stored = s.store->create_avatar(meta, bytes);
-  Response res = json_answer(201, req, avatar_json(stored));
+  Response res = json_response(201, req, avatar_json(stored));
   res.set(bhttp::field::location, rooms::stored_avatar_url(stored.id));
   res.set(bhttp::field::etag, etag_of(stored));
   return res;
@@ -140,11 +125,11 @@ Response get(Service& s, const Request& req, const Match& m) {
   };
   const std::string_view inm = req[bhttp::field::if_none_match];
   if (!inm.empty() && none_match(inm, etag)) {
-    Response res = base(304, req);
+    Response res = bare_response(304, req);
     headers(res);
     return res;
   }
-  Response res = base(200, req);
+  Response res = bare_response(200, req);
   res.set(bhttp::field::content_type, "model/gltf-binary");
   headers(res);
   if (req.method() == bhttp::verb::head) {  // the headers only: the GLB is not read
@@ -180,7 +165,7 @@ Response remove(Service& s, const Request& req, const Match& m) {
   }
   if (!s.store->remove_avatar(m.id)) return problem_for(req, 404, "Not Found", "no avatar " + m.id);
   s.cache.forget_avatar(m.id);
-  Response res = base(204, req);
+  Response res = bare_response(204, req);
   res.prepare_payload();
   return res;
 }
@@ -192,7 +177,7 @@ Response avatars(Service& s, const Request& req, const Match& m) {
     case Route::avatars_list: {
       json list = json::array();
       for (const auto& a : s.store->list_avatars()) list.push_back(avatar_json(a));
-      return json_answer(200, req, {{"avatars", list}});
+      return json_response(200, req, {{"avatars", list}});
     }
     case Route::avatars_create: return create(s, req, m);
     case Route::avatar_delete: return remove(s, req, m);

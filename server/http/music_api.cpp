@@ -76,13 +76,6 @@ Range parse_range(std::string_view header, std::uint64_t size) {
   return {Range::Kind::satisfiable, x, std::min(y, size - 1)};
 }
 
-Response base(unsigned status, const Request& req) {
-  Response res{static_cast<bhttp::status>(status), req.version()};
-  res.set(bhttp::field::server, "arabesque/0.1");
-  res.keep_alive(req.keep_alive());
-  return res;
-}
-
 void representation_headers(Response& res, const storage::MusicMeta& m) {
   res.set(bhttp::field::etag, etag_of(m));
   // a tablet keeps its copy and revalidates it (304) before each use
@@ -101,7 +94,7 @@ Response get_music(Service& s, const Request& req, const Match& m) {
   const std::string etag = etag_of(*meta);
   const std::string_view inm = req[bhttp::field::if_none_match];
   if (!inm.empty() && none_match(inm, etag)) {
-    Response res = base(304, req);
+    Response res = bare_response(304, req);
     representation_headers(res, *meta);
     return res;
   }
@@ -121,7 +114,7 @@ Response get_music(Service& s, const Request& req, const Match& m) {
   const bool partial = range.kind == Range::Kind::satisfiable;
   const std::uint64_t first = partial ? range.first : 0;
   const std::uint64_t length = partial ? range.last - range.first + 1 : meta->size;
-  Response res = base(partial ? 206 : 200, req);
+  Response res = bare_response(partial ? 206 : 200, req);
   res.set(bhttp::field::content_type, meta->content_type);
   representation_headers(res, *meta);
   if (partial)
@@ -168,7 +161,7 @@ Response put_music(Service& s, const Request& req, const Match& m) {
   if (!meta) return problem_for(req, 500, "Internal Server Error", "the music was not stored");
   s.rooms.set_music(m.id, music_ref(m.id, *meta));
   const std::string url = "/api/scores/" + m.id + "/music";
-  Response res = base(existed ? 200 : 201, req);
+  Response res = bare_response(existed ? 200 : 201, req);
   res.set(bhttp::field::content_type, "application/json");
   res.set(bhttp::field::etag, etag_of(*meta));
   if (!existed) res.set(bhttp::field::location, url);
@@ -189,7 +182,7 @@ Response delete_music(Service& s, const Request& req, const Match& m) {
     return problem_for(req, 404, "Not Found", "score " + m.id + " has no music");
   }
   s.rooms.set_music(m.id, std::nullopt);
-  Response res = base(204, req);
+  Response res = bare_response(204, req);
   res.prepare_payload();
   return res;
 }

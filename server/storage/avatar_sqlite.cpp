@@ -80,17 +80,7 @@ std::optional<std::string> SqliteStore::read_avatar(const std::string& id) {
 }
 
 bool SqliteStore::remove_avatar(const std::string& id) {
-  bool removed = false;
-  locked([&] {
-    Transaction t(db_);
-    Stmt d(db_, "DELETE FROM avatars WHERE id = ?1");
-    d.bind(1, id);
-    d.step();
-    removed = sqlite3_changes(db_) > 0;
-    t.commit();
-    after_write();
-  });
-  return removed;
+  return remove_rows("DELETE FROM avatars WHERE id = ?1", id);
 }
 
 }  // namespace server::storage

@@ -107,6 +107,20 @@ void SqliteStore::locked(const std::function<void()>& f) {
   guarded([&] { f(); });
 }
 
+bool SqliteStore::remove_rows(const char* sql, const std::string& key) {
+  bool removed = false;
+  guarded([&] {
+    Transaction t(db_);
+    Stmt d(db_, sql);
+    d.bind(1, key);
+    d.step();
+    removed = sqlite3_changes(db_) > 0;
+    t.commit();
+    after_write();
+  });
+  return removed;
+}
+
 void SqliteStore::after_write() {
   if (!quota_) return;
   // keep the WAL within the quota's share: copy it into the database and truncate it (a

@@ -68,6 +68,9 @@ class SqliteStore final : public Store {
   void after_write();   // the WAL checkpoint of a store with a quota
   // guarded() for the store's other translation units (music_sqlite.cpp, avatar_sqlite.cpp)
   void locked(const std::function<void()>& f);
+  // Deletes the rows `sql` (a DELETE with one parameter, ?1 = key) selects, in one transaction
+  // under the mutex; true when it deleted any.
+  bool remove_rows(const char* sql, const std::string& key);
   sqlite3* db_;
   const std::string path_;
   const bool quota_;
