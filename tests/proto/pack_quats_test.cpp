@@ -86,9 +86,10 @@ void expect_same_in_spans(const std::vector<Quat>& qs, std::size_t max_len) {
 }
 
 TEST(PackQuats, TheLanePathsAreBuiltHere) {
-  // the portable lanes exist on x86-64 builds with GCC or Clang; the test of identity below is
-  // only as strong as the paths it runs
-#if defined(__x86_64__) && defined(__GNUC__)
+  // the portable lanes exist on x86-64 builds with GCC; the test of identity below is only as
+  // strong as the paths it runs (clang builds, the sanitizer and fuzz builds, pack one at a
+  // time: proto/pack_quats.cpp)
+#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__)
   EXPECT_TRUE(proto::detail::pack_path_available(PackPath::portable_lanes));
 #endif
   EXPECT_TRUE(proto::detail::pack_path_available(PackPath::one_by_one));
