@@ -5,9 +5,10 @@
 #include "proto/quat.hpp"
 
 #if (defined(__x86_64__) || defined(__i386__)) && defined(__GNUC__) && !defined(__clang__)
-// The lanes are GCC's vector extensions as GCC defines them. Clang accepts the same code but
-// gave other bytes (pack_quats_test, under the clang sanitizer build), so a clang build packs
-// one rotation at a time with pack_quat.
+// The lanes are GCC's vector extensions as GCC defines them, and only GCC's builds run them
+// through pack_quats_test. Clang 14 accepts the same code, but its AVX2 lanes at -O0 gave other
+// bytes (its portable lanes, and its -O2 build, agreed); the cause was not found, so a clang
+// build packs one rotation at a time with pack_quat.
 #define PROTO_PACK_QUATS_LANES 1
 // The 32-byte vectors below pass only between always-inlined functions of this file, so GCC's
 // note that their calling convention differs with AVX concerns no call.
