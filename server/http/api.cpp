@@ -701,6 +701,10 @@ std::string host_of(std::string_view authority) {
 
 }  // namespace
 
+std::string media_type(std::string_view content_type) {
+  return lower(trim(content_type.substr(0, content_type.find(';'))));
+}
+
 std::string normalize_origin(std::string_view origin) {
   std::string o = lower(trim(origin));
   while (!o.empty() && o.back() == '/') o.pop_back();

@@ -91,6 +91,8 @@ Response json_response(unsigned status, const Request& req, const nlohmann::json
 
 // `s` without leading and trailing spaces and tabs (header values, RFC 9110 OWS).
 std::string_view trim(std::string_view s);
+// A Content-Type value's media type: its parameters dropped, trimmed, lower-cased.
+std::string media_type(std::string_view content_type);
 
 // The answer to everything but a WebSocket upgrade. `m` is match(req.method_string(),
 // req.target()), routed once by the caller.

@@ -1,5 +1,7 @@
 #include "server/http/audio_type.hpp"
 
+#include "server/http/api.hpp"
+
 #include <array>
 #include <cstdio>
 #include <utility>
@@ -7,16 +9,6 @@
 namespace server::http {
 
 namespace {
-
-std::string lower_trimmed_type(std::string_view ct) {
-  ct = ct.substr(0, ct.find(';'));
-  while (!ct.empty() && (ct.front() == ' ' || ct.front() == '\t')) ct.remove_prefix(1);
-  while (!ct.empty() && (ct.back() == ' ' || ct.back() == '\t')) ct.remove_suffix(1);
-  std::string out(ct);
-  for (char& c : out)
-    if (c >= 'A' && c <= 'Z') c = static_cast<char>(c + 32);
-  return out;
-}
 
 unsigned char at(std::string_view b, std::size_t i) { return static_cast<unsigned char>(b[i]); }
 
@@ -33,7 +25,7 @@ std::optional<std::string> canonical_audio_type(std::string_view content_type) {
       {"audio/flac", "audio/flac"},   {"audio/x-flac", "audio/flac"},
       {"audio/webm", "audio/webm"},   {"audio/x-mpeg", "audio/mpeg"},
   }};
-  const std::string t = lower_trimmed_type(content_type);
+  const std::string t = media_type(content_type);
   for (const auto& [alias, canonical] : kAliases)
     if (alias == t) return std::string(canonical);
   return std::nullopt;

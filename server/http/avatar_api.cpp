@@ -68,15 +68,6 @@ std::string summary_of(const engine::avatar::Rig& rig) {
       .dump();
 }
 
-// The media type without parameters, lower-cased.
-std::string media_type(std::string_view ct) {
-  ct = trim(ct.substr(0, ct.find(';')));
-  std::string out(ct);
-  for (char& c : out)
-    if (c >= 'A' && c <= 'Z') c = static_cast<char>(c + 32);
-  return out;
-}
-
 Response create(Service& s, const Request& req, const Match& m) {
   const std::string type = media_type(req[bhttp::field::content_type]);
   if (type != "model/gltf-binary" && type != "model/vrm" && type != "application/octet-stream" &&

@@ -285,6 +285,20 @@ std::optional<MusicMeta> PgStore::music_meta(const std::string& id) {
   });
 }
 
+namespace {
+
+// The first row's first column of `sql` run with binary results (a BYTEA as its bytes); nullopt
+// when it selects no row. `what` names the read in the error of a failed query.
+std::optional<std::string> binary_cell(PGconn* c, const char* sql, int n, const char* const* values,
+                                       const char* what) {
+  Result r(PQexecParams(c, sql, n, nullptr, values, nullptr, nullptr, 1), &PQclear);
+  if (!r || PQresultStatus(r.get()) != PGRES_TUPLES_OK) fail(c, r.get(), what, false);
+  if (PQntuples(r.get()) == 0) return std::nullopt;
+  return std::string(PQgetvalue(r.get(), 0, 0), static_cast<std::size_t>(PQgetlength(r.get(), 0, 0)));
+}
+
+}  // namespace
+
 std::optional<std::string> PgStore::read_music(const std::string& id, std::uint64_t offset,
                                                std::uint64_t length) {
   return db_.guarded([&](PGconn* c) -> std::optional<std::string> {
@@ -292,12 +306,9 @@ std::optional<std::string> PgStore::read_music(const std::string& id, std::uint6
     const std::string from = std::to_string(offset + 1);
     const std::string count = std::to_string(std::min<std::uint64_t>(length, 1u << 30));
     const char* values[] = {id.c_str(), from.c_str(), count.c_str()};
-    const char* sql =
-        "SELECT substring(bytes FROM $2::integer FOR $3::integer) FROM music WHERE score_id = $1";
-    Result r(PQexecParams(c, sql, 3, nullptr, values, nullptr, nullptr, 1), &PQclear);
-    if (!r || PQresultStatus(r.get()) != PGRES_TUPLES_OK) fail(c, r.get(), "reading music", false);
-    if (PQntuples(r.get()) == 0) return std::nullopt;
-    return std::string(PQgetvalue(r.get(), 0, 0), static_cast<std::size_t>(PQgetlength(r.get(), 0, 0)));
+    return binary_cell(
+        c, "SELECT substring(bytes FROM $2::integer FOR $3::integer) FROM music WHERE score_id = $1",
+        3, values, "reading music");
   });
 }
 
@@ -363,12 +374,7 @@ std::optional<AvatarMeta> PgStore::avatar_meta(const std::string& id) {
 std::optional<std::string> PgStore::read_avatar(const std::string& id) {
   return db_.guarded([&](PGconn* c) -> std::optional<std::string> {
     const char* values[] = {id.c_str()};
-    Result r(PQexecParams(c, "SELECT bytes FROM avatars WHERE id = $1", 1, nullptr, values,
-                          nullptr, nullptr, 1),
-             &PQclear);
-    if (!r || PQresultStatus(r.get()) != PGRES_TUPLES_OK) fail(c, r.get(), "reading an avatar", false);
-    if (PQntuples(r.get()) == 0) return std::nullopt;
-    return std::string(PQgetvalue(r.get(), 0, 0), static_cast<std::size_t>(PQgetlength(r.get(), 0, 0)));
+    return binary_cell(c, "SELECT bytes FROM avatars WHERE id = $1", 1, values, "reading an avatar");
   });
 }
 
