@@ -6,7 +6,7 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 
 APT_PACKAGES=(
-  cmake ninja-build g++ clang libclang-rt-14-dev   # build; clang for libFuzzer
+  cmake ninja-build g++ clang libclang-rt-14-dev   # build; clang for libFuzzer and the ASan + UBSan build
   libboost1.81-dev                                  # Boost.Beast / Asio (server)
   nlohmann-json3-dev libglm-dev libtinygltf-dev libsqlite3-dev
   libgtest-dev libgmock-dev libbenchmark-dev        # tests and benchmarks
